@@ -11,7 +11,10 @@ from scipy.spatial import ConvexHull
 
 from dhm.body.engines import load_pinocchio
 from dhm.control.posture import (
+    UPRIGHT_BOUNDED_JOINTS,
     PostureSolution,
+    loaded_com_polygon,
+    polygon_signed_distance,
     reach_posture,
     standing_posture,
     support_polygon,
@@ -198,6 +201,76 @@ def test_reach_is_done_with_the_arm_and_a_lean_not_a_crouch(key, kin, standing, 
     assert max(moved(f"l_{j}") for j in ("shoulder_flexion", "shoulder_abduction",
                                           "elbow_flexion")) < 1.0
     assert abs(q[2] - q0[2]) < 0.01  # the pelvis does not drop
+
+
+@pytest.mark.parametrize("key", BODIES)
+def test_a_reach_to_elbow_height_does_not_lean_the_trunk_back(key, kin, skeletons, urdf_paths,
+                                                              standing):
+    # 0.34 m ahead at 0.66 x stature (1.08 m for a 1.63 m woman): unbounded, the cheapest
+    # solution extended the trunk 12-22 deg (a hand below the lumbar joint swings forward).
+    k, q0 = kin[key], standing[key].q
+    target = [0.34, -skeletons[key].dimensions.shoulder_half_spacing_m,
+              0.66 * skeletons[key].subject.stature_m]
+    q = reach_posture(urdf_paths[key], skeletons[key], target, start=standing[key]).q
+    for j in UPRIGHT_BOUNDED_JOINTS:
+        assert k.joint(q, j) >= min(0.0, k.joint(q0, j)) - 1e-6, j
+    thorax_z = k.frame(q, "thorax").rotation[:, 2]
+    assert np.degrees(np.arctan2(thorax_z[0], thorax_z[2])) > -5.0  # forward is positive
+    assert np.degrees(k.joint(q, "r_elbow_flexion")) > 45.0  # the elbow flexes instead
+
+
+def test_loaded_com_polygon_is_the_cop_condition_of_static_equilibrium():
+    # Independent check: solve the moment balance about a ground point numerically for the
+    # centre of pressure and compare its edge distances with the mapped polygon's.
+    rng = np.random.default_rng(7)
+    square = np.array([[0.1, 0.1], [-0.05, 0.1], [-0.05, -0.1], [0.1, -0.1]])[::-1]  # CCW
+    mass, g = 70.0, 9.81
+    for _ in range(20):
+        c = np.r_[rng.uniform(-0.1, 0.15, 2), 0.9]
+        p = np.r_[rng.uniform(0.2, 0.5), rng.uniform(-0.3, 0.3), rng.uniform(0.8, 1.7)]
+        f = rng.uniform(-60.0, 60.0, 3)
+        weight = np.array([0.0, 0.0, -mass * g])
+
+        def moment_xy(r_xy):
+            r = np.r_[r_xy, 0.0]
+            return (np.cross(c - r, weight) + np.cross(p - r, f))[:2]
+
+        # The moment is affine in r: two columns of its Jacobian give r in closed form.
+        m0 = moment_xy(np.zeros(2))
+        jac = np.stack([moment_xy(e) - m0 for e in np.eye(2)], axis=1)
+        cop = np.linalg.solve(jac, -m0)
+        mapped, scale = loaded_com_polygon(square, mass, p, f)
+        assert polygon_signed_distance(mapped, c[:2]) == pytest.approx(
+            scale * polygon_signed_distance(square, cop), abs=1e-9)
+
+
+def test_a_push_is_posed_leaning_into_it_with_the_cop_inside_the_feet(kin, skeletons,
+                                                                     urdf_paths, standing):
+    key = ("female", 5)
+    sk = skeletons[key]
+    target = [0.4, -sk.dimensions.shoulder_half_spacing_m, 0.7 * sk.subject.stature_m]
+    push = np.array([-40.0, 0.0, 0.0])  # the panel pushing back on the hand
+    free = reach_posture(urdf_paths[key], sk, target, start=standing[key])
+    loaded = reach_posture(urdf_paths[key], sk, target, start=standing[key], hand_force_n=push)
+    polygon = support_polygon(sk, standing[key].q)
+    mass = pin.computeTotalMass(kin[key].model)
+    cop = loaded.com_m[:2] + target[2] * push[:2] / (mass * 9.81)  # f_z = 0
+    assert polygon_signed_distance(polygon, cop) >= COM_MARGIN_M - 1e-6
+    assert polygon_signed_distance(polygon, loaded.com_m[:2]) >= COM_MARGIN_M - 1e-6
+    # The unloaded posture would put the CoP behind the heels' margin.
+    cop_free = free.com_m[:2] + target[2] * push[:2] / (mass * 9.81)
+    assert polygon_signed_distance(polygon, cop_free) < COM_MARGIN_M
+    assert loaded.com_m[0] > free.com_m[0] + 0.02
+    assert loaded.residual_m < 0.01
+
+
+def test_a_push_too_strong_to_balance_is_a_reach_error(skeletons, urdf_paths, standing):
+    key = ("female", 5)
+    sk = skeletons[key]
+    target = [0.4, -sk.dimensions.shoulder_half_spacing_m, 0.7 * sk.subject.stature_m]
+    with pytest.raises(ReachError, match="cannot be balanced with the feet where they are"):
+        reach_posture(urdf_paths[key], sk, target, start=standing[key],
+                      hand_force_n=[-150.0, 0.0, 0.0])
 
 
 def test_reach_with_the_left_hand_mirrors_the_right(kin, skeletons, urdf_paths, standing,

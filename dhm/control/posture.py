@@ -74,6 +74,15 @@ _LM_DAMPING_UP = 10.0
 # Weight of the hard constraints' (feet, CoM polygon) squared nonlinear drift in the step merit.
 # The drift left at the end (order 1e-6) is removed by a restoration solve.
 _LM_CONSTRAINT_WEIGHT = 1e2
+GRAVITY_M_S2 = 9.81
+
+#: Joints a reach may not extend beyond upright (0 rad) or beyond where they start, whichever is
+#: further back. Unbounded, the cheapest reach of a hand hanging below the lumbar joint is to
+#: lean the trunk back (extension swings the hand forward): 12-22 deg of thorax extension and
+#: the CoM pushed onto the heel margin for table-height targets (measured), where a person
+#: flexes the elbow and leans slightly forward.
+UPRIGHT_BOUNDED_JOINTS: tuple[str, ...] = (
+    "lumbar_flexion", "thoracic_flexion", "r_hip_flexion", "l_hip_flexion")
 
 
 @dataclass(frozen=True)
@@ -217,14 +226,14 @@ def _iterate_damped(solver: placo.KinematicsSolver, robot: placo.RobotWrapper,
 
 
 def _add_support(solver: placo.KinematicsSolver, feet: dict[str, pin.SE3],
-                 polygon_ccw: FloatArray | None = None, margin_m: float = 0.0) -> None:
-    """Hard tasks: each sole frame at its placement; optionally the CoM inside the polygon."""
+                 regions: Sequence[tuple[FloatArray, float]] = ()) -> None:
+    """Hard tasks: each sole frame at its placement; the CoM inside each (polygon, margin)."""
     for f, placement in feet.items():
         solver.add_frame_task(f, placement.homogeneous).configure(f, "hard", 1.0)
-    if polygon_ccw is not None:
+    for i, (polygon_ccw, margin_m) in enumerate(regions):
         # PlaCo wants the polygon clockwise; its margin shifts every edge inward.
         solver.add_com_polygon_constraint(list(polygon_ccw[::-1]), margin_m).configure(
-            "com_polygon", "hard", 1.0)
+            f"com_polygon_{i}", "hard", 1.0)
 
 
 def _ccw_hull(points_xy: FloatArray) -> FloatArray:
@@ -269,6 +278,63 @@ def polygon_signed_distance(polygon_xy: FloatArray, point_xy: Sequence[float]) -
     inward = np.stack([-edge[:, 1], edge[:, 0]], axis=1)  # left normal of a CCW edge
     inward /= np.linalg.norm(inward, axis=1, keepdims=True)
     return float(np.min(np.einsum("ij,ij->i", inward, p - a)))
+
+
+def loaded_com_polygon(polygon_xy: FloatArray, mass_kg: float, point_m: Sequence[float],
+                       force_n: Sequence[float]) -> tuple[FloatArray, float]:
+    """CoM positions that keep the centre of pressure inside a polygon under a hand force.
+
+    In static equilibrium with gravity on the CoM ``c`` and a force ``f`` on the body at
+    ``p``, the ground reaction's centre of pressure is
+    ``r = (m g c_h + p_z f_h - p_h f_z) / (m g - f_z)`` (h: the horizontal x, y components;
+    moments about ``r``). ``r`` is affine in ``c_h``, so ``r`` inside the polygon is ``c_h``
+    inside the polygon scaled by ``s = (m g - f_z) / (m g)`` and shifted by
+    ``(p_h f_z - p_z f_h) / (m g)``; distances to its edges scale by ``s`` too.
+
+    Args:
+        polygon_xy: (k, 2) convex support polygon, counter-clockwise [m].
+        mass_kg: Body mass [kg].
+        point_m: (3,) where the force acts [m].
+        force_n: (3,) the force on the body [N] (a push against a clip gives the reaction).
+
+    Returns:
+        The CoM polygon (k, 2) [m] and the scale ``s`` (a CoP margin ``d`` is a CoM margin
+        ``s * d``).
+
+    Raises:
+        InputError: The force lifts the body (``f_z >= m g``).
+    """
+    weight_n = mass_kg * GRAVITY_M_S2
+    p, f = np.asarray(point_m, dtype=float), np.asarray(force_n, dtype=float)
+    if not f[2] < weight_n:
+        raise InputError(f"a hand force with {f[2]:.0f} N upward lifts a {mass_kg:.0f} kg body")
+    scale = (weight_n - f[2]) / weight_n
+    shift = (p[:2] * f[2] - p[2] * f[:2]) / weight_n
+    return scale * np.asarray(polygon_xy, dtype=float) + shift, float(scale)
+
+
+def _largest_common_slack(regions: Sequence[tuple[FloatArray, float]]) -> float:
+    """Largest ``t`` with a point at least ``margin + t`` inside every (polygon, margin) [m].
+
+    Negative when no CoM satisfies all the regions at once (a linear programme over the
+    polygons' edge half-planes).
+    """
+    from scipy.optimize import linprog
+
+    rows, rhs = [], []
+    for polygon, margin in regions:
+        a = np.asarray(polygon, dtype=float)
+        edge = np.roll(a, -1, axis=0) - a
+        inward = np.stack([-edge[:, 1], edge[:, 0]], axis=1)
+        inward /= np.linalg.norm(inward, axis=1, keepdims=True)
+        # inward . (c - a_i) >= margin + t  <=>  -inward . c + t <= -inward . a_i - margin
+        rows.append(np.hstack([-inward, np.ones((len(a), 1))]))
+        rhs.append(-np.einsum("ij,ij->i", inward, a) - margin)
+    res = linprog(c=[0.0, 0.0, -1.0], A_ub=np.vstack(rows), b_ub=np.concatenate(rhs),
+                  bounds=[(None, None), (None, None), (None, 1.0)], method="highs")
+    if res.status != 0:
+        raise SimulationError(f"support region check failed ({res.message})")
+    return float(-res.fun)
 
 
 def _neutral_q(body: _Body, skeleton: Skeleton) -> FloatArray:
@@ -407,8 +473,8 @@ def _joint_group(name: str) -> str:
 
 
 def _reach_merit(body: _Body, hand: str, target: FloatArray, target_rotation: FloatArray | None,
-                 q_start: FloatArray, feet: dict[str, pin.SE3], polygon: FloatArray,
-                 margin_m: float) -> Callable[[], float]:
+                 q_start: FloatArray, feet: dict[str, pin.SE3],
+                 regions: Sequence[tuple[FloatArray, float]]) -> Callable[[], float]:
     """The reach QP's soft objective at PlaCo's current state, plus the hard constraints' drift.
 
     Evaluated on PlaCo's state (kinematics already updated) so that the step test costs no
@@ -431,7 +497,9 @@ def _reach_merit(body: _Body, hand: str, target: FloatArray, target_rotation: Fl
             cost += w * float(d @ d)
         drift = sum(_pose_error(pin.SE3(robot.get_T_world_frame(f)), feet[f]) ** 2
                     for f in FOOT_FRAMES)
-        drift += max(0.0, margin_m - polygon_signed_distance(polygon, robot.com_world()[:2])) ** 2
+        com = robot.com_world()[:2]
+        drift += sum(max(0.0, margin - polygon_signed_distance(polygon, com)) ** 2
+                     for polygon, margin in regions)
         return cost + _LM_CONSTRAINT_WEIGHT * drift
 
     return merit
@@ -440,15 +508,18 @@ def _reach_merit(body: _Body, hand: str, target: FloatArray, target_rotation: Fl
 def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequence[float], *,
                   hand: str = "r_palm", start: PostureSolution | None = None,
                   target_rotation: FloatArray | None = None, tolerance_m: float = 0.01,
-                  com_margin_m: float = 0.02) -> PostureSolution:
+                  com_margin_m: float = 0.02,
+                  hand_force_n: Sequence[float] | None = None) -> PostureSolution:
     """A standing posture with one palm at a target, the feet where ``start`` has them.
 
     Solved: both sole frames at their ``start`` pose (hard); CoM x, y inside the support
-    polygon shrunk by ``com_margin_m`` (hard); palm at the target (soft, weight 1) and, if given,
+    polygon shrunk by ``com_margin_m`` (hard) and, with ``hand_force_n``, also the centre of
+    pressure under that force (:func:`loaded_com_polygon`, hard: a push leans into it); palm at the target (soft, weight 1) and, if given,
     palm orientation (soft, weight 0.1); every joint pulled toward ``start`` (soft, per rad^2:
     arms 1e-5, trunk and hip flexion 1e-4, trunk side-bending and rotation 3e-4, neck, other
     hip dofs and feet 1e-3, knees 1e-2, so the arm moves first, then the trunk leans, and the
-    body does not crouch); joint limits. Solved with damped (Levenberg-Marquardt) steps, then
+    body does not crouch); joint limits, with trunk and hip flexion bounded below at upright
+    (:data:`UPRIGHT_BOUNDED_JOINTS`: a reach leans forward, never back). Solved with damped (Levenberg-Marquardt) steps, then
     a restoration solve that puts the feet and CoM exactly back on their constraints.
 
     Args:
@@ -459,14 +530,16 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
         start: Posture to start from and regularise toward; :func:`standing_posture` if None.
         target_rotation: Optional (3, 3) world orientation of the palm frame.
         tolerance_m: Largest accepted distance from the palm to the target [m].
-        com_margin_m: Smallest distance from the CoM projection to the support polygon's
-            edges [m].
+        com_margin_m: Smallest distance from the CoM projection (and, with a hand force, from
+            the centre of pressure under it) to the support polygon's edges [m].
+        hand_force_n: (3,) force on the body at the palm target [N] in the world frame, e.g.
+            the reaction of a clip being pushed; None: no external force.
 
     Returns:
         The posture; ``residual_m`` is the palm-to-target distance (Pinocchio).
 
     Raises:
-        InputError: Bad hand name, target shape, rotation or tolerance.
+        InputError: Bad hand name, target shape, rotation, tolerance or force.
         ReachError: After convergence the palm is farther than ``tolerance_m`` from the target.
         SimulationError: A QP step failed.
     """
@@ -494,12 +567,31 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
     body.placements(q_start)
     feet = {f: body.frame(f).copy() for f in FOOT_FRAMES}
     polygon = support_polygon(skeleton, q_start, body.model)
+    regions = [(polygon, com_margin_m)]
+    if hand_force_n is not None:
+        force = np.asarray(hand_force_n, dtype=float)
+        if force.shape != (3,) or not np.all(np.isfinite(force)):
+            raise InputError(f"hand_force_n must be 3 finite numbers, got {hand_force_n!r}")
+        loaded, scale = loaded_com_polygon(polygon, pin.computeTotalMass(body.model), target,
+                                           force)
+        regions.append((loaded, scale * com_margin_m))
+        slack = _largest_common_slack(regions)
+        if slack < 0.0:
+            raise ReachError(
+                f"{hand} target ({target[0]:.3f}, {target[1]:.3f}, {target[2]:.3f}) m: a "
+                f"{np.linalg.norm(force):.0f} N hand force there cannot be balanced with the "
+                f"feet where they are (the CoM would need to be {-slack:.3f} m beyond the "
+                "support margin); lower the force, lower the target or widen the stance")
 
     robot = body.robot
     robot.state.q = body.to_placo(q_start)
+    for j in UPRIGHT_BOUNDED_JOINTS:
+        lo, hi = robot.get_joint_limits(j)
+        robot.set_joint_limits(j, max(float(lo), min(0.0, float(q_start[body.idx_q(j)]))),
+                               float(hi))
     solver = placo.KinematicsSolver(robot)
     solver.enable_joint_limits(True)
-    _add_support(solver, feet, polygon, com_margin_m)
+    _add_support(solver, feet, regions)
     solver.add_position_task(hand, target).configure("hand", "soft", _REACH_HAND_WEIGHT)
     if target_rotation is not None:
         solver.add_orientation_task(hand, target_rotation).configure(
@@ -510,14 +602,13 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
                          if _joint_group(j) == group})
         task.configure(f"posture_{group}", "soft", weight)
     damping = solver.add_regularization_task(_LM_DAMPING_START)
-    merit = _reach_merit(body, hand, target, target_rotation, q_start, feet, polygon,
-                         com_margin_m)
+    merit = _reach_merit(body, hand, target, target_rotation, q_start, feet, regions)
     iterations = _iterate_damped(solver, robot, damping, merit, _REACH_MAX_ITER)
     # Restoration: the smallest correction that puts the feet and CoM back on their
     # constraints, removing the drift the damped steps may leave (order 1e-6).
     restore = placo.KinematicsSolver(robot)
     restore.enable_joint_limits(True)
-    _add_support(restore, feet, polygon, com_margin_m)
+    _add_support(restore, feet, regions)
     restore.add_regularization_task(1.0)
     iterations += _iterate(restore, robot, _STANDING_MAX_ITER)
 
@@ -530,10 +621,13 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
             f"{hand} target ({target[0]:.3f}, {target[1]:.3f}, {target[2]:.3f}) m not "
             f"reachable: the palm stays {residual:.3f} m away; move the operator or the target "
             "closer")
-    margin = polygon_signed_distance(polygon, sol.com_m[:2])
-    if margin < com_margin_m - 1e-6:
-        raise ReachError(
-            f"{hand} target ({target[0]:.3f}, {target[1]:.3f}, {target[2]:.3f}) m reached with "
-            f"the CoM only {margin:.3f} m inside the feet (need {com_margin_m:.3f} m); "
-            "move the operator closer")
+    for i, (region, need) in enumerate(regions):
+        margin = polygon_signed_distance(region, sol.com_m[:2])
+        if margin < need - 1e-6:
+            what = "the CoM" if i == 0 else "the centre of pressure under the hand force"
+            scale = need / com_margin_m if com_margin_m > 0.0 else 1.0
+            raise ReachError(
+                f"{hand} target ({target[0]:.3f}, {target[1]:.3f}, {target[2]:.3f}) m reached "
+                f"with {what} only {margin / scale:.3f} m inside the feet (need "
+                f"{com_margin_m:.3f} m); move the operator closer or lower the force")
     return sol
