@@ -1,25 +1,25 @@
 # yaml-language-server: $schema=../docs/scenario.schema.json
 # Overhead variant of instrument_panel_clip: the same clips go up into a horizontal panel above
-# shoulder height (a roof lining), pushed upwards.
+# head height (a roof lining), pushed upwards.
 # Field reference: docs/scenario.md. Validate: dhm-assess validate scenarios/overhead_panel_clip.yaml
 name: overhead_panel_clip
 description: >-
   Overhead clipping: two clips picked from the table of instrument_panel_clip (top at 0.86 m)
-  and pushed upwards into a horizontal panel whose underside is 1.59 m high, 0.22-0.62 m in
-  front: about 0.3 m above the shoulder of a 50th percentile woman. Right hand, pinch grip,
-  20 s cycle.
+  and pushed upwards into a horizontal panel whose underside is 1.74 m high, 0.22-0.62 m in
+  front: about 0.4 m above the shoulder and 0.1 m above the head of a 50th percentile woman.
+  Right hand, pinch grip, 20 s cycle.
 operator:
   sex: female
   percentile: 50
 workstation:
   boxes:
     - {name: table, size_m: [0.40, 0.80, 0.04], center_m: [0.40, 0.0, 0.84]}
-    - {name: roof_panel, size_m: [0.40, 0.60, 0.02], center_m: [0.42, 0.0, 1.60]}
+    - {name: roof_panel, size_m: [0.40, 0.60, 0.02], center_m: [0.42, 0.0, 1.75]}
   panel: roof_panel
 inserts:
   - name: clip_a
     pick_position_m: [0.35, -0.25, 0.875]
-    clip_position_m: [0.40, -0.15, 1.575]    # seated against the underside (z = 1.59)
+    clip_position_m: [0.40, -0.15, 1.725]    # seated against the underside (z = 1.74)
     clip_direction: [0.0, 0.0, 1.0]
     clip_force_n: 20.0
     clip_stiffness_n_per_m: 2000.0
@@ -27,7 +27,7 @@ inserts:
     mass_kg: 0.02
   - name: clip_b
     pick_position_m: [0.35, -0.15, 0.875]
-    clip_position_m: [0.45, 0.0, 1.575]
+    clip_position_m: [0.45, 0.0, 1.725]
     clip_direction: [0.0, 0.0, 1.0]
     clip_force_n: 20.0
     clip_stiffness_n_per_m: 2000.0

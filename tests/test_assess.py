@@ -52,15 +52,26 @@ def test_every_shipped_scenario_yields_all_four_outputs(name, tmp_root):
     assert header[0] == "time_s" and "r_shoulder_flexion_deg" in header
 
 
-def test_raising_the_panel_above_the_shoulder_lowers_pom_and_raises_the_index(tmp_root):
-    # The issue also asks for more time with the shoulder beyond 80 deg: not met yet, the
-    # simulated body leans back instead of raising the arm (docs/assessment.md, known limits).
+def test_raising_the_panel_above_the_head_raises_shoulder_time_beyond_80_and_the_index(tmp_root):
+    # Panel face at 1.08-1.15 m (below the shoulder) against a roof panel at 1.74 m.
     low = json.loads((_cli_run("instrument_panel_clip", tmp_root)[1] / "summary.json").read_text())
     high = json.loads((_cli_run("overhead_panel_clip", tmp_root)[1] / "summary.json").read_text())
     posture = {s: d["ocra"]["right"]["multipliers"]["posture"] for s, d in
                (("low", low), ("high", high))}
+    flexed = {s: p["inputs"]["shoulder: flexion > 80 deg"] for s, p in posture.items()}
+    assert flexed["low"] == 0.0
+    assert flexed["high"] > 0.1  # measured 0.28 of the cycle
     assert posture["high"]["value"] <= posture["low"]["value"]
     assert high["ocra"]["right"]["index"] > low["ocra"]["right"]["index"]
+
+
+def test_the_trunk_stays_upright_while_the_arm_works_at_the_panel(tmp_root):
+    # Reaching to the panel must not lean the trunk back (the posture solver bounds trunk and hip
+    # extension at upright): ISO 11226 trunk inclination within [-5, 20] deg throughout.
+    summary = json.loads((_cli_run("instrument_panel_clip", tmp_root)[1] / "summary.json")
+                         .read_text())
+    trunk = next(f for f in summary["iso11226"] if f["check"] == "trunk_inclination")
+    assert -5.0 <= trunk["min_deg"] and trunk["max_deg"] <= 20.0
 
 
 @cache

@@ -460,11 +460,13 @@ def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBody
         return point - fingertip_m * direction, hand_rotation(side, direction)
 
     def go(points: list[FloatArray], target_size: float, action: ActionSpec, how: str,
-           rotation: FloatArray | None = None, end: PostureSolution | None = None) -> None:
+           rotation: FloatArray | None = None, end: PostureSolution | None = None,
+           force: FloatArray | None = None) -> None:
         nonlocal posture, hand, t
         target = points[-1]
         new = end if end is not None else reach_posture(urdf, skeleton, target, hand=frame,
-                                                        start=posture, target_rotation=rotation)
+                                                        start=posture, target_rotation=rotation,
+                                                        hand_force_n=force)
         path = float(sum(np.linalg.norm(b - a) for a, b in zip(points, points[1:],
                                                                 strict=False)))
         duration = movement_time(max(path, 1e-3), target_size, target_size, target_size,
@@ -523,8 +525,12 @@ def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBody
             assert insert is not None
             direction = np.asarray(insert.clip_direction) / np.linalg.norm(insert.clip_direction)
             seat, rot = clip_palm(np.asarray(insert.clip_position_m), direction)
+            # Balanced for the coming push already (an anticipatory postural adjustment):
+            # shifting the CoM within the short push itself tips the body onto its heels
+            # (a QP failed mid-push in the low-bin cycle, measured).
             go([hand, seat], POSITION_TARGET_M, action,
-               f"3D Fitts law, target {POSITION_TARGET_M * 100:.0f} cm (clip tolerance)", rot)
+               f"3D Fitts law, target {POSITION_TARGET_M * 100:.0f} cm (clip tolerance)", rot,
+               force=-insert.clip_force_n * direction)
         elif action.action == "clip":
             assert insert is not None
             direction = np.asarray(insert.clip_direction) / np.linalg.norm(insert.clip_direction)
@@ -532,8 +538,12 @@ def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBody
             start = t
             hand_before = hand.copy()
             target = hand_before + depth * direction
+            # Posed for the full push: the centre of pressure under the clip's reaction stays
+            # inside the feet, so the body leans into the push (a 40 N clip at 1.15 m moves it
+            # 7 cm toward the heels, past them from an upright stance: infeasible QP, measured).
             new = reach_posture(urdf, skeleton, target, hand=frame, start=posture,
-                                target_rotation=hand_rotation(side, direction))
+                                target_rotation=hand_rotation(side, direction),
+                                hand_force_n=-insert.clip_force_n * direction)
             f0 = controller.state(posture.q, zero).frames[frame]
             f1 = controller.state(new.q, zero).frames[frame]
             traj = plan_hand_trajectory([f0.position_m, f1.position_m],
