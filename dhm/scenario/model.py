@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, Strict, StringConstraints, model_validator
 from pydantic_core import PydanticCustomError
 
-from dhm.errors import InputError
+from dhm.errors import InputError, ScenarioError
 
 if TYPE_CHECKING:
     from dhm.body import Subject
@@ -53,6 +53,11 @@ MASS_RANGE_KG = (30.0, 200.0)
 TRUNK_LEAN_DEG = 45.0
 #: Tolerance on the length of a unit direction vector.
 UNIT_TOLERANCE = 0.01
+#: Most points of a parameter sweep (the product of the sweep's list lengths); each point is a
+#: full assessment per body, so more is a typo, not a study.
+MAX_SWEEP_POINTS = 64
+#: Largest height offset a sweep may apply [m].
+MAX_SWEEP_OFFSET_M = 2.0
 
 Hand = Literal["right", "left"]
 ActionKind = Literal["reach", "grasp", "move", "position", "clip", "release", "return"]
@@ -77,6 +82,11 @@ Position = tuple[Coordinate, Coordinate, Coordinate]
 Size3 = tuple[Length, Length, Length]
 Rpy = tuple[Angle, Angle, Angle]
 Direction = tuple[UnitComponent, UnitComponent, UnitComponent]
+SweepOffsets = Annotated[
+    tuple[Annotated[float, Strict(), Field(ge=-MAX_SWEEP_OFFSET_M, le=MAX_SWEEP_OFFSET_M)], ...],
+    Field(min_length=1, max_length=MAX_SWEEP_POINTS)]
+SweepForces = Annotated[tuple[Annotated[float, Strict(), Field(ge=0.0, le=MAX_FORCE_N)], ...],
+                        Field(min_length=1, max_length=MAX_SWEEP_POINTS)]
 
 
 def rule_error(loc: tuple[str | int, ...], message: str) -> PydanticCustomError:
@@ -486,6 +496,47 @@ class Simulation(_Model):
     """Learning gain overrides."""
 
 
+class Sweep(_Model):
+    """Scenario parameters a parameter study sweeps over, as a grid (``dhm-assess study``).
+
+    Each field lists the values of one parameter (``dhm.study.sweep``); the study assesses every
+    body at every combination (cartesian product, at most :data:`MAX_SWEEP_POINTS` points).
+    ``--sweep`` on the command line replaces the whole block. Values are checked here: no
+    duplicates, and each value alone must leave a valid scenario (reach pre-check included).
+    """
+
+    panel_height_offset_m: SweepOffsets | None = None
+    """Raise (+) or lower (-) the panel and every insert's clip position by these offsets [m]."""
+    clip_force_n: SweepForces | None = None
+    """Set every insert's clip_force_n to each of these forces [N]."""
+    table_height_offset_m: SweepOffsets | None = None
+    """Raise (+) or lower (-) the boxes the inserts are picked from and every pick position by
+    these offsets [m]."""
+
+    @model_validator(mode="after")
+    def _values(self) -> Sweep:
+        given = self.parameters()
+        if not given:
+            raise rule_error((), "give at least one parameter to sweep, e.g. clip_force_n: "
+                             "[10.0, 20.0]")
+        for name, values in given.items():
+            for j, value in enumerate(values):
+                if value in values[:j]:
+                    raise rule_error((name, j), f"{value!r} is listed twice (first as item "
+                                     f"{values.index(value)}); values must differ")
+        points = math.prod(len(v) for v in given.values())
+        if points > MAX_SWEEP_POINTS:
+            sizes = " x ".join(f"{len(v)} {n}" for n, v in given.items())
+            raise rule_error((), f"the grid has {sizes} = {points} points, more than "
+                             f"{MAX_SWEEP_POINTS}; split the study")
+        return self
+
+    def parameters(self) -> dict[str, tuple[float, ...]]:
+        """The swept parameters in field order, each with its values (unset ones left out)."""
+        return {name: tuple(getattr(self, name)) for name in type(self).model_fields
+                if getattr(self, name) is not None}
+
+
 class Scenario(_Model):
     """A workstation scenario: the root of a scenario file."""
 
@@ -511,6 +562,9 @@ class Scenario(_Model):
     """Bodies a parameter study assesses (``dhm-assess study``; ``--population`` overrides),
     one item each as for ``--population``: ``family:SEX[:N[:P]]``, ``SEX:pNN`` or
     ``SEX:STATURE_M:MASS_KG`` (docs/studies.md). The single assessment uses ``operator``."""
+    sweep: Sweep | None = None
+    """Scenario parameters a parameter study sweeps over as a grid (``dhm-assess study``;
+    ``--sweep`` overrides; docs/studies.md). The single assessment ignores it."""
 
     @model_validator(mode="after")
     def _cross(self) -> Scenario:
@@ -540,6 +594,8 @@ class Scenario(_Model):
                 problem = envelope.check(hand, getattr(insert, field))
                 if problem:
                     raise rule_error(("inserts", i, field), problem)
+        if self.sweep is not None:
+            _check_sweep(self)
         return self
 
 
@@ -561,6 +617,19 @@ def _check_population(items: tuple[str, ...]) -> None:
         parse_population(",".join(items))
     except InputError as exc:
         raise rule_error(("population",), str(exc)) from None
+
+
+def _check_sweep(scenario: Scenario) -> None:
+    """Each sweep value alone leaves a valid scenario (the parameters touch disjoint fields)."""
+    from dhm.study.sweep import PARAMETERS  # the study layer owns what a parameter moves
+
+    assert scenario.sweep is not None
+    for name, values in scenario.sweep.parameters().items():
+        for j, value in enumerate(values):
+            try:
+                PARAMETERS[name].apply(scenario, value)
+            except ScenarioError as exc:
+                raise rule_error(("sweep", name, j), str(exc)) from None
 
 
 @dataclass(frozen=True)
