@@ -9,7 +9,7 @@ reports are written from.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import replace
 from pathlib import Path
 
@@ -37,7 +37,8 @@ from dhm.sim.cycle import cycle_spec_from_scenario, simulate_cycle
 
 def assess_scenario(path: Path, work_dir: Path, *, iterations: int | None = None,
                     progress: Callable[[int, int], None] | None = None,
-                    subject: Subject | None = None) -> Assessment:
+                    subject: Subject | None = None,
+                    overrides: Mapping[str, float] | None = None) -> Assessment:
     """Assess one workstation scenario.
 
     Args:
@@ -47,13 +48,20 @@ def assess_scenario(path: Path, work_dir: Path, *, iterations: int | None = None
         progress: Called with (trial, trials) after each trial.
         subject: Another operator than the scenario's (parameter studies); its reach is checked
             by the posture solver (ReachError), not by the scenario loader's pre-check.
+        overrides: Sweep parameter values applied to the scenario before anything else,
+            e.g. ``{"clip_force_n": 40.0}`` (``dhm.study.sweep``); the scenario's rules, the
+            reach pre-check included, are checked again. Recorded in the assessment.
 
     Raises:
-        ScenarioError: Invalid scenario. ReachError: a target out of reach. SimulationError:
-        the simulation failed.
+        ScenarioError: Invalid scenario, also once the overrides are applied. ReachError: a
+        target out of reach. SimulationError: the simulation failed.
     """
     t0 = time.perf_counter()
     loaded = load_scenario(path)
+    if overrides:
+        from dhm.study.sweep import apply_point
+
+        loaded = replace(loaded, scenario=apply_point(loaded.scenario, overrides))
     sc = loaded.scenario
     spec = cycle_spec_from_scenario(loaded)
     if iterations is not None:
@@ -114,6 +122,7 @@ def assess_scenario(path: Path, work_dir: Path, *, iterations: int | None = None
         meshes=tuple((m.name, m.path, m.position_m, m.rpy_deg, m.scale) for m in spec.meshes),
         sim_time_s=run.simulated_s * len(run.history.iterations),
         wall_time_s=time.perf_counter() - t0,
+        sweep_point={k: float(v) for k, v in (overrides or {}).items()},
     )
 
 

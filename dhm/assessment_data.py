@@ -110,6 +110,8 @@ class Assessment:
         meshes: Workstation meshes: (name, path, position_m, rpy_deg, scale).
         sim_time_s: Simulated time of all trials [s].
         wall_time_s: Wall time of the whole assessment [s].
+        sweep_point: The sweep parameter values applied to the scenario (names with units,
+            ``dhm.study.sweep``), empty for the scenario as written.
     """
 
     scenario_name: str
@@ -140,3 +142,4 @@ class Assessment:
                         float], ...] = field(default_factory=tuple)
     sim_time_s: float = 0.0
     wall_time_s: float = 0.0
+    sweep_point: dict[str, float] = field(default_factory=dict)

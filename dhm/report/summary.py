@@ -46,11 +46,14 @@ def _ocra(result: OcraResult) -> dict[str, Any]:
 def summary(a: Assessment) -> dict[str, Any]:
     """The ``summary.json`` content."""
     s = a.subject
+    # A sweep point (scenario parameters changed by a study) is listed only when there is one.
+    point = {"sweep_point": dict(a.sweep_point)} if a.sweep_point else {}
     return {
         "dhm_version": a.dhm_version,
         "scenario": a.scenario_name,
         "scenario_file": a.scenario_file,
         "scenario_sha256": a.scenario_sha256,
+        **point,
         "operator": {"sex": s.sex, "stature_m": s.stature_m, "mass_kg": s.mass_kg,
                      "description": s.description, "working_hand": a.working_hand},
         "cycle_time_s": a.cycle_time_s,
