@@ -35,6 +35,50 @@ def test_chain_links_preserve_segment_mass_com_and_inertia(skeletons):
     np.testing.assert_allclose(com, seg.com_m, atol=1e-12)
 
 
+# A small light woman of a stature-mass family (1.509 m, 47.2 kg), whose foot broke the
+# triangle inequality with 20 g chain links, and the corners of the accepted size range.
+SIZE_EDGES = [("female", 1.508875, 47.1535), ("female", 1.30, 30.0), ("male", 1.30, 30.0),
+              ("female", 2.20, 200.0), ("male", 2.20, 200.0), ("male", 2.20, 63.0),
+              ("female", 1.40, 100.0)]
+
+
+@pytest.mark.parametrize(("sex", "stature_m", "mass_kg"), SIZE_EDGES)
+def test_every_link_inertia_is_a_rigid_body_inertia(sex, stature_m, mass_kg):
+    from dhm.body.skeleton import build_skeleton, is_physical_inertia
+    from dhm.body.subject import subject_from_measures
+
+    sk = build_skeleton(subject_from_measures(sex, stature_m, mass_kg))
+    bad = [link.name for link in sk.links if not is_physical_inertia(link.inertia_kgm2)]
+    assert bad == []
+    assert sum(link.mass_kg for link in sk.links) == pytest.approx(mass_kg, rel=1e-12)
+
+
+def test_pybullet_keeps_every_link_inertia_of_the_small_light_body(tmp_path):
+    # PyBullet zeroes an inertia that fails its triangle check ("Bad inertia tensor
+    # properties"); its local inertia diagonal must be the URDF's principal moments.
+    import pybullet
+
+    from dhm.body.engines import load_pybullet
+    from dhm.body.export import write_body_model
+    from dhm.body.skeleton import build_skeleton
+    from dhm.body.subject import subject_from_measures
+
+    sk = build_skeleton(subject_from_measures(*SIZE_EDGES[0]))
+    urdf = write_body_model(sk, tmp_path).urdf
+    client = pybullet.connect(pybullet.DIRECT)
+    try:
+        body = load_pybullet(urdf, client)
+        links = {pybullet.getJointInfo(body, j, physicsClientId=client)[12].decode(): j
+                 for j in range(pybullet.getNumJoints(body, physicsClientId=client))}
+        for name in ("r_foot", "l_foot"):
+            diag = pybullet.getDynamicsInfo(body, links[name], physicsClientId=client)[2]
+            spec = next(link for link in sk.links if link.name == name)
+            np.testing.assert_allclose(sorted(diag), np.linalg.eigvalsh(spec.inertia_kgm2),
+                                       rtol=1e-6)
+    finally:
+        pybullet.disconnect(client)
+
+
 class _Pose:
     """Forward kinematics of one body at single-joint deflections."""
 

@@ -204,27 +204,56 @@ class Skeleton:
         return sum(link.mass_kg for link in self.links)
 
 
-def _chain_link_inertia() -> npt.NDArray[np.float64]:
-    return np.eye(3) * 0.4 * CHAIN_LINK_MASS_KG * CHAIN_LINK_RADIUS_M**2
+def _chain_link_inertia(mass_kg: float = CHAIN_LINK_MASS_KG) -> npt.NDArray[np.float64]:
+    return np.eye(3) * 0.4 * mass_kg * CHAIN_LINK_RADIUS_M**2
 
 
-def _link_from_segment(seg: Segment, n_chain_links: int) -> LinkSpec:
+def is_physical_inertia(inertia_kgm2: npt.ArrayLike, rtol: float = 1e-9) -> bool:
+    """Positive principal moments that satisfy the triangle inequality (a rigid body's).
+
+    PyBullet replaces a tensor that fails this with zero inertia ("Bad inertia tensor
+    properties"), so Pinocchio and PyBullet would then simulate different bodies.
+    """
+    moments = np.linalg.eigvalsh(np.asarray(inertia_kgm2, dtype=float))
+    return bool(moments[0] > 0.0
+                and moments[0] + moments[1] >= moments[2] * (1.0 + rtol))
+
+
+def _link_from_segment(seg: Segment, n_chain_links: int,
+                       chain_mass_kg: float = CHAIN_LINK_MASS_KG) -> LinkSpec:
     """The segment's own link once ``n_chain_links`` chain links (at its origin) took mass."""
-    m_c = n_chain_links * CHAIN_LINK_MASS_KG
-    m = seg.mass_kg - m_c
+    m = seg.mass_kg - n_chain_links * chain_mass_kg
     if m <= 0.5 * seg.mass_kg:
         raise BodyModelError(f"segment {seg.name} too light for {n_chain_links} chain links")
     c = np.asarray(seg.com_m)
     c_link = seg.mass_kg * c / m  # chain links sit at the origin
     inertia = (
         np.asarray(seg.inertia_kgm2)
-        - n_chain_links * (_chain_link_inertia() + point_mass_inertia(CHAIN_LINK_MASS_KG, c))
+        - n_chain_links * (_chain_link_inertia(chain_mass_kg)
+                           + point_mass_inertia(chain_mass_kg, c))
         - point_mass_inertia(m, c_link - c)
     )
-    if np.any(np.linalg.eigvalsh(inertia) <= 0.0):
-        raise BodyModelError(f"segment {seg.name}: chain links leave no positive inertia")
+    if not is_physical_inertia(inertia):
+        raise BodyModelError(f"segment {seg.name}: chain links leave no rigid-body inertia")
     return LinkSpec(seg.name, seg.name, m, tuple(c_link.tolist()),  # type: ignore[arg-type]
                     tuple(tuple(r) for r in inertia.tolist()))  # type: ignore[arg-type]
+
+
+def _chain_mass_kg(seg: Segment, n_chain_links: int) -> float:
+    """Mass of each chain link before ``seg``: the default, halved until ``seg``'s remaining
+    inertia is a rigid body's.
+
+    Taking the default 20 g links out of a small, light foot (a 1.51 m, 47 kg woman) broke the
+    triangle inequality of what was left by 0.4 %, and PyBullet zeroed the foot's inertia.
+    """
+    mass = CHAIN_LINK_MASS_KG
+    for _ in range(6):
+        try:
+            _link_from_segment(seg, n_chain_links, mass)
+            return mass
+        except BodyModelError:
+            mass *= 0.5
+    raise BodyModelError(f"segment {seg.name}: no chain link mass leaves a rigid-body inertia")
 
 
 def build_skeleton(subject: Subject) -> Skeleton:
@@ -255,9 +284,11 @@ def build_skeleton(subject: Subject) -> Skeleton:
     joints: list[JointSpec] = []
     chain_links: list[LinkSpec] = []
     n_chain: dict[str, int] = {}
+    chain_mass: dict[str, float] = {}
     for named, parent, child in chains:
         origin = tuple(np.subtract(segments[child].origin_m, segments[parent].origin_m).tolist())
         n_chain[child] = len(named) - 1
+        chain_mass[child] = _chain_mass_kg(segments[child], n_chain[child])
         link_parent = parent
         for i, (name, dof, axis) in enumerate(named):
             last = i == len(named) - 1
@@ -279,8 +310,8 @@ def build_skeleton(subject: Subject) -> Skeleton:
                 rom_verified=r.verified, effort_nm=effort, effort_from=effort_from,
             ))
             if not last:
-                inertia = _chain_link_inertia()
-                chain_links.append(LinkSpec(link_child, child, CHAIN_LINK_MASS_KG,
+                inertia = _chain_link_inertia(chain_mass[child])
+                chain_links.append(LinkSpec(link_child, child, chain_mass[child],
                                             (0.0, 0.0, 0.0),
                                             tuple(tuple(r) for r in inertia.tolist())))  # type: ignore[arg-type]
             link_parent = link_child
@@ -289,7 +320,8 @@ def build_skeleton(subject: Subject) -> Skeleton:
     links: list[LinkSpec] = []
     for seg in segments.values():
         links.extend(cl for cl in chain_links if cl.segment == seg.name)
-        links.append(_link_from_segment(seg, n_chain.get(seg.name, 0)))
+        links.append(_link_from_segment(seg, n_chain.get(seg.name, 0),
+                                        chain_mass.get(seg.name, CHAIN_LINK_MASS_KG)))
 
     half_len = 0.5 * (dims.mtp_x_m - dims.heel_x_m)
     half_w = 0.5 * dims.foot_width_m
