@@ -173,18 +173,24 @@ def _assess(args: argparse.Namespace) -> int:
 
 
 def _study(args: argparse.Namespace) -> int:
+    from dhm.scenario.loader import load_scenario
     from dhm.study.population import parse_population
-    from dhm.study.run import dask_executor, run_study
+    from dhm.study.run import dask_executor, job_name, run_study
+    from dhm.study.sweep import parse_sweep
 
     path = Path(args.file)
+    # A bad --sweep is a command-line error (exit 2), reported before the file is read.
+    sweep = parse_sweep(args.sweep) if args.sweep is not None else None
     if not path.is_file():
         raise InputError(f"{path}: no such scenario file")
+    if args.population is None or sweep is None:
+        sc = load_scenario(path).scenario
+        if sweep is None and sc.sweep is not None:
+            sweep = sc.sweep.parameters()
     if args.population is not None:
         bodies = parse_population(args.population)
     else:
-        from dhm.scenario.loader import load_scenario
-
-        items = load_scenario(path).scenario.population
+        items = sc.population
         if not items:
             raise InputError(f"{path}: no population block; add one (docs/studies.md) or pass "
                              "--population, e.g. --population family:female,family:male")
@@ -200,16 +206,23 @@ def _study(args: argparse.Namespace) -> int:
     if args.scheduler:
         with dask_executor(args.scheduler) as executor:
             result = run_study(path, bodies, out, executor=executor, iterations=args.iterations,
-                               progress=progress)
+                               progress=progress, sweep=sweep)
     else:
         result = run_study(path, bodies, out, workers=args.workers, iterations=args.iterations,
-                           progress=progress)
+                           progress=progress, sweep=sweep)
     for r in result.records:
         if r.get("status") == "failed":
-            print(f"{r['label']}: failed: {r['error']}")
+            print(f"{job_name(r)}: failed: {r['error']}")
         else:
-            print(f"{r['label']}: right OCRA {r['ocra_right']:.2f} ({r['band_right']})")
-    print(f"{len(result.records)} bodies ({result.jobs_run} run, {len(result.skipped)} reused, "
+            limbs = ", ".join(f"{side} OCRA {r[f'ocra_{side}']:.2f} ({r[f'band_{side}']})"
+                              for side in ("right", "left") if r[f"ocra_{side}"] is not None)
+            print(f"{job_name(r)}: {limbs or 'no OCRA'}")
+    what = "bodies"
+    if result.points:
+        n_bodies = len(result.records) // len(result.points)
+        what = (f"jobs ({n_bodies} bod{'y' if n_bodies == 1 else 'ies'} x "
+                f"{len(result.points)} sweep point{'s' * (len(result.points) != 1)})")
+    print(f"{len(result.records)} {what} ({result.jobs_run} run, {len(result.skipped)} reused, "
           f"{len(result.failed)} failed) in {result.wall_time_s:.0f} s; wrote {out}/")
     return 0 if not result.failed else STUDY_FAILURES_EXIT
 
@@ -251,6 +264,11 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("--population", default=None,
                        help="bodies, e.g. 'family:female:8:0.9,male:p95,male:1.95:70' "
                        "(docs/studies.md); default: the scenario's population block")
+    study.add_argument("--sweep", action="append", default=None, metavar="NAME=V1,V2",
+                       help="scenario parameters to sweep as a grid, repeatable or joined with "
+                       "';', e.g. 'panel_height_offset_m=0,0.1;clip_force_n=10,20' (parameters: "
+                       "panel_height_offset_m, clip_force_n, table_height_offset_m; "
+                       "docs/studies.md); replaces the scenario's sweep block")
     study.add_argument("-o", "--output", metavar="DIR", default=None,
                        help="output folder (default reports/<file stem>_study/)")
     study.add_argument("--workers", type=int, default=1, help="local worker processes")

@@ -1,4 +1,7 @@
-"""``study.pdf``: the bodies of a study side by side (OCRA against stature and mass, bands)."""
+"""``study.pdf``: the bodies of a study side by side (OCRA against stature and mass, bands).
+
+With a parameter sweep it also plots OCRA against each swept parameter, one line per body.
+"""
 
 from __future__ import annotations
 
@@ -20,6 +23,7 @@ from reportlab.platypus import Image, Paragraph, SimpleDocTemplate, Spacer, Tabl
 from dhm.ergonomics.ocra import band_table
 from dhm.output import write_bytes
 from dhm.report.pdf import figure_image, posture_figure
+from dhm.study.sweep import PARAMETERS
 
 _BAND_HEX = {"green": "#7fc97f", "yellow": "#ffe066", "red": "#e05a5a"}
 _MARKERS = {"male": "s", "female": "o"}
@@ -28,6 +32,68 @@ _WIDTH_IN = 7.0
 
 def _fmt(value: Any, digits: int = 2) -> str:
     return "-" if value is None else f"{value:.{digits}f}"
+
+
+def _band_background(ax: Any, top: float) -> None:
+    lower = 0.0
+    for b in band_table("three"):
+        upper = min(b.upper_index + 0.05, top)
+        ax.axhspan(lower, upper, color=_BAND_HEX.get(b.band, "#dddddd"), alpha=0.35, lw=0)
+        lower = upper
+
+
+def _png_image(fig: Figure, height_in: float) -> Image:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, metadata={"Software": None})
+    buf.seek(0)
+    return Image(buf, width=170 * mm, height=170 * mm * height_in / _WIDTH_IN)
+
+
+def _draw_sweep(records: Sequence[dict[str, Any]], parameters: Sequence[str]) -> Image:
+    """OCRA per limb (rows) against each swept parameter (columns), one line per body.
+
+    With several parameters, a body has one line per combination of the other parameters'
+    values (same colour, its own marker), so no point is averaged away.
+    """
+    ok = [r for r in records if r["status"] == "ok"]
+    sides = [s for s in ("right", "left") if any(r[f"ocra_{s}"] is not None for r in ok)]
+    sides = sides or ["right"]
+    labels = list(dict.fromkeys(r["label"] for r in records))
+    colour = {lab: f"C{i % 10}" for i, lab in enumerate(labels)}
+    markers = "osD^v<>ph*"
+    height_in = 3.0 * len(sides)
+    top = max([r[f"ocra_{s}"] for r in ok for s in sides if r[f"ocra_{s}"] is not None]
+              + [4.0]) * 1.1
+    with matplotlib.style.context("default"):
+        fig = Figure(figsize=(_WIDTH_IN, height_in), dpi=110)
+        FigureCanvasAgg(fig)
+        axes = fig.subplots(len(sides), len(parameters), squeeze=False)
+        for row, side in enumerate(sides):
+            for col, name in enumerate(parameters):
+                ax = axes[row][col]
+                _band_background(ax, top)
+                others = [n for n in parameters if n != name]
+                combos = list(dict.fromkeys(tuple(r[n] for n in others) for r in records))
+                for lab in labels:
+                    for k, combo in enumerate(combos):
+                        pts = sorted((r[name], r[f"ocra_{side}"]) for r in ok
+                                     if r["label"] == lab and r[f"ocra_{side}"] is not None
+                                     and tuple(r[n] for n in others) == combo)
+                        if not pts:
+                            continue
+                        extra = ", ".join(f"{n} {v:g}" for n, v in zip(others, combo,
+                                                                       strict=True))
+                        ax.plot(*zip(*pts, strict=True), color=colour[lab],
+                                marker=markers[k % len(markers)], ms=4, lw=1,
+                                label=lab + (f" ({extra})" if extra else ""))
+                ax.set_ylim(0.0, top)
+                ax.set_xlabel(f"{name} [{PARAMETERS[name].unit}]")
+                ax.set_ylabel(f"OCRA {side}")
+                ax.grid(alpha=0.3)
+                if row == 0 and col == 0 and ok:
+                    ax.legend(loc="upper left", fontsize=6)
+        fig.tight_layout()
+        return _png_image(fig, height_in)
 
 
 def _draw_ocra(records: Sequence[dict[str, Any]]) -> Image:
@@ -43,12 +109,7 @@ def _draw_ocra(records: Sequence[dict[str, Any]]) -> Image:
             for col, (key, label) in enumerate((("stature_m", "stature [m]"),
                                                 ("mass_kg", "mass [kg]"))):
                 ax = axes[row][col]
-                lower = 0.0
-                for b in band_table("three"):
-                    upper = min(b.upper_index + 0.05, top)
-                    ax.axhspan(lower, upper, color=_BAND_HEX.get(b.band, "#dddddd"), alpha=0.35,
-                               lw=0)
-                    lower = upper
+                _band_background(ax, top)
                 for sex, marker in _MARKERS.items():
                     pts = [(r[key], r[f"ocra_{side}"]) for r in ok
                            if r["sex"] == sex and r[f"ocra_{side}"] is not None]
@@ -66,39 +127,45 @@ def _draw_ocra(records: Sequence[dict[str, Any]]) -> Image:
                 if row == 0 and col == 0 and ok:
                     ax.legend(loc="upper left", fontsize=8)
         fig.tight_layout()
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110, metadata={"Software": None})
-    buf.seek(0)
-    height_in = 3.2 * max(1, len(sides))
-    return Image(buf, width=170 * mm, height=170 * mm * height_in / _WIDTH_IN)
+        return _png_image(fig, 3.2 * max(1, len(sides)))
 
 
 def study_pdf_bytes(records: Sequence[dict[str, Any]], scenario_file: str, sha256: str,
-                    worst_posture: dict[str, Any] | None = None) -> bytes:
+                    worst_posture: dict[str, Any] | None = None,
+                    parameters: Sequence[str] = ()) -> bytes:
     """The study report as PDF bytes.
 
     Contents: the scenario, OCRA per limb against stature and against mass over the three
-    bands, the share of the study's bodies in each band (bodies, not people: a family's
-    boundary cases are not a population sample), a table of every body with its error and,
-    given ``worst_posture`` (a body's ``posture.json`` plus its ``label``), the worst case's
-    posture at peak load.
+    bands, with a sweep (``parameters``, the swept parameter names) OCRA per limb against each
+    swept parameter (one line per body), the share of the study's bodies (body-points with a
+    sweep) in each band (bodies, not people: a family's boundary cases are not a population
+    sample), a table of every body (and point) with its error and, given ``worst_posture`` (a
+    job's ``posture.json`` plus its name as ``label``), the worst case's posture at peak load.
     """
     st = getSampleStyleSheet()
+    n_bodies = len(dict.fromkeys(r["label"] for r in records))
+    what = "bodies" if not parameters else "body-points"
+    head_line = f"scenario sha256 {sha256[:16]}..., {n_bodies} bod{'y' if n_bodies == 1 else 'ies'}"
+    if parameters:
+        n_points = len(dict.fromkeys(r["point"] for r in records))
+        head_line += f" x {n_points} sweep points ({', '.join(parameters)})"
     story: list[Any] = [Paragraph(escape(f"dhm parameter study: {scenario_file}"), st["Title"]),
-                        Paragraph(escape(f"scenario sha256 {sha256[:16]}..., "
-                                         f"{len(records)} bodies"), st["Normal"]),
+                        Paragraph(escape(head_line), st["Normal"]),
                         Spacer(1, 4 * mm), _draw_ocra(records), Spacer(1, 4 * mm)]
+    if parameters:
+        story += [Paragraph(escape("OCRA against the swept parameters"), st["Heading2"]),
+                  _draw_sweep(records, parameters), Spacer(1, 4 * mm)]
     ok = [r for r in records if r["status"] == "ok"]
     for side in ("right", "left"):
         bands = [r[f"band_{side}"] for r in ok if r[f"band_{side}"] is not None]
         if bands:
             shares = ", ".join(f"{b} {bands.count(b)}/{len(bands)}"
                                for b in ("green", "yellow", "red"))
-            story.append(Paragraph(escape(f"{side} limb, bodies per band: {shares}"),
+            story.append(Paragraph(escape(f"{side} limb, {what} per band: {shares}"),
                                    st["Normal"]))
     failed = len(records) - len(ok)
     if failed:
-        story.append(Paragraph(escape(f"{failed} of {len(records)} bodies failed (see table)."),
+        story.append(Paragraph(escape(f"{failed} of {len(records)} {what} failed (see table)."),
                                st["Normal"]))
     story.append(Spacer(1, 4 * mm))
     small = st["BodyText"].clone("small", fontSize=7, leading=8)
@@ -108,23 +175,31 @@ def study_pdf_bytes(records: Sequence[dict[str, Any]], scenario_file: str, sha25
     style = [("FONTSIZE", (0, 0), (-1, -1), 7), ("GRID", (0, 0), (-1, -1), 0.25, colors.grey),
              ("BACKGROUND", (0, 0), (-1, 0), colors.HexColor("#eeeeee")),
              ("VALIGN", (0, 0), (-1, -1), "TOP")]
+    swept = 1 if parameters else 0
+    if swept:
+        head.insert(1, "point")
     for i, r in enumerate(records, start=1):
-        rows.append([r["label"], r["sex"], _fmt(r["stature_m"], 3), _fmt(r["mass_kg"], 1),
-                     _fmt(r["ocra_right"]), _fmt(r["ocra_left"]), _fmt(r["peak_mvc_percent"], 0),
-                     _fmt(r["max_shoulder_elevation_deg"], 0),
+        point = [Paragraph(escape(r["point"]), small)] if swept else []
+        rows.append([r["label"], *point, r["sex"], _fmt(r["stature_m"], 3),
+                     _fmt(r["mass_kg"], 1), _fmt(r["ocra_right"]), _fmt(r["ocra_left"]),
+                     _fmt(r["peak_mvc_percent"], 0), _fmt(r["max_shoulder_elevation_deg"], 0),
                      Paragraph(escape(r["error"] or "ok"), small)])
-        for col, side in ((4, "right"), (5, "left")):
+        for col, side in ((4 + swept, "right"), (5 + swept, "left")):
             band = r[f"band_{side}"]
             if band in _BAND_HEX:
                 style.append(("BACKGROUND", (col, i), (col, i), colors.HexColor(_BAND_HEX[band])))
     widths = [28 * mm, 12 * mm, 15 * mm, 13 * mm, 13 * mm, 13 * mm, 15 * mm, 17 * mm, 44 * mm]
+    if swept:
+        widths = [24 * mm, 32 * mm, 10 * mm, 13 * mm, 12 * mm, 12 * mm, 12 * mm, 14 * mm,
+                  14 * mm, 27 * mm]
     table = Table(rows, colWidths=widths, repeatRows=1)
     table.setStyle(TableStyle(style))
     story.append(table)
     if worst_posture is not None:
         story += [Spacer(1, 4 * mm),
                   Paragraph(escape(f"Worst case: {worst_posture['label']}"), st["Heading2"]),
-                  Paragraph(escape(f"The body with the highest OCRA index, at t = "
+                  Paragraph(escape(f"The {'body' if not swept else 'body and sweep point'} "
+                                   "with the highest OCRA index, at t = "
                                    f"{worst_posture['t_s']:.2f} s where its summed %MVC over "
                                    "all joints peaks (its report.pdf shows the workstation "
                                    "too)."), st["Normal"]),
@@ -140,11 +215,15 @@ def study_pdf_bytes(records: Sequence[dict[str, Any]], scenario_file: str, sha25
 
 
 def write_study_pdf(records: Sequence[dict[str, Any]], scenario_file: str, sha256: str,
-                    path: Path, worst_posture: dict[str, Any] | None = None) -> Path:
-    """Write ``study.pdf`` to ``path`` whole or not at all; return ``path``.
+                    path: Path, worst_posture: dict[str, Any] | None = None,
+                    parameters: Sequence[str] = ()) -> Path:
+    """Write ``study.pdf`` (:func:`study_pdf_bytes`) to ``path`` whole or not at all.
+
+    Returns:
+        ``path``.
 
     Raises:
         OutputError: The file cannot be written.
     """
-    return write_bytes(path, study_pdf_bytes(records, scenario_file, sha256, worst_posture),
-                       "the study report")
+    return write_bytes(path, study_pdf_bytes(records, scenario_file, sha256, worst_posture,
+                                             parameters), "the study report")

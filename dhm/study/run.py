@@ -1,11 +1,12 @@
-"""Running a study: one assessment job per body on any ``concurrent.futures`` executor.
+"""Running a study: one assessment job per body and sweep point on any executor.
 
 Each job is a top-level function of plain data (:func:`assess_body_job`), so it pickles for a
 spawned local process pool and for a Dask cluster's executor alike. It builds its own body,
-Pinocchio model and PyBullet client, writes the body's four outputs to
-``DIR/bodies/<label>/`` (the folder appears whole or not at all) plus ``record.json``, and
-returns a small record. Records are put back in the input body order, so ``study.csv`` does not
-depend on the executor, the number of workers or the completion order.
+Pinocchio model and PyBullet client, writes the four outputs to ``DIR/bodies/<label>/``
+(with a parameter sweep, ``DIR/bodies/<label>/<point label>/``; the folder appears whole or not
+at all) plus ``record.json``, and returns a small record. Records are put back in body order,
+then sweep point order (``dhm.study.sweep``), so ``study.csv`` does not depend on the executor,
+the number of workers or the completion order.
 """
 
 from __future__ import annotations
@@ -18,15 +19,16 @@ import multiprocessing
 import shutil
 import time
 import traceback
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from dhm.errors import InputError
+from dhm.errors import InputError, OutputError, ScenarioError
 from dhm.study.population import Body
+from dhm.study.sweep import MAX_STUDY_JOBS, SweepPoint, apply_point, sweep_grid
 
 #: Columns of ``study.csv``, in order. Wall time is not among them (it differs from run to
 #: run); it is in ``study.json``.
@@ -38,6 +40,18 @@ CSV_COLUMNS: tuple[str, ...] = (
 
 RECORD_FILE = "record.json"
 
+
+def csv_columns(parameters: Sequence[str] = ()) -> tuple[str, ...]:
+    """Columns of ``study.csv``: :data:`CSV_COLUMNS`, plus the sweep's after ``mass_kg``.
+
+    With a sweep: one column per swept parameter (names with units), then ``point`` (the point
+    label).
+    """
+    if not parameters:
+        return CSV_COLUMNS
+    at = CSV_COLUMNS.index("mass_kg") + 1
+    return (*CSV_COLUMNS[:at], *parameters, "point", *CSV_COLUMNS[at:])
+
 #: Per body: the stick figure at peak load (as in its report.pdf), for the study's worst case.
 POSTURE_FILE = "posture.json"
 
@@ -48,10 +62,13 @@ class StudyResult:
 
     Attributes:
         out_dir: The study folder.
-        records: One record per body, in the input order (see :func:`assess_body_job`).
-        jobs_run: Bodies assessed in this run (the others were reused from an earlier run).
-        skipped: Labels of the bodies reused from an earlier run.
+        records: One record per body (per body and sweep point with a sweep), in the input
+            body order, then point order (see :func:`assess_body_job`).
+        jobs_run: Jobs run in this run (the others were reused from an earlier run).
+        skipped: The jobs reused from an earlier run: body labels, with a sweep
+            ``<label>/<point label>``.
         wall_time_s: Wall time of the whole run [s].
+        points: The sweep points, in grid order; empty without a sweep.
     """
 
     out_dir: Path
@@ -59,6 +76,7 @@ class StudyResult:
     jobs_run: int
     skipped: tuple[str, ...]
     wall_time_s: float
+    points: tuple[SweepPoint, ...] = ()
 
     @property
     def failed(self) -> tuple[dict[str, Any], ...]:
@@ -66,10 +84,18 @@ class StudyResult:
         return tuple(r for r in self.records if r["status"] != "ok")
 
 
-def _base_record(label: str, sex: str, stature_m: float, mass_kg: float) -> dict[str, Any]:
+def job_name(record: Mapping[str, Any]) -> str:
+    """How a job is named in messages: the body label, with a sweep ``<label>/<point>``."""
+    point = record.get("point")
+    return record["label"] if point is None else f"{record['label']}/{point}"
+
+
+def _base_record(label: str, sex: str, stature_m: float, mass_kg: float,
+                 point: SweepPoint | None = None) -> dict[str, Any]:
+    swept: dict[str, Any] = {} if point is None else point.as_dict() | {"point": point.label}
     return {"label": label, "sex": sex, "stature_m": float(stature_m),
-            "mass_kg": float(mass_kg), "status": "ok", "ocra_right": None, "band_right": None,
-            "ocra_left": None, "band_left": None, "peak_mvc_percent": None,
+            "mass_kg": float(mass_kg), **swept, "status": "ok", "ocra_right": None,
+            "band_right": None, "ocra_left": None, "band_left": None, "peak_mvc_percent": None,
             "peak_mvc_joint": None, "max_shoulder_elevation_deg": None,
             "shoulder_beyond_80_fraction": None, "error": None, "wall_time_s": None}
 
@@ -80,9 +106,9 @@ def _error_record(base: dict[str, Any], exc: BaseException) -> dict[str, Any]:
 
 
 def assess_body_job(scenario: str, label: str, sex: str, stature_m: float, mass_kg: float,
-                    body_dir: str, iterations: int | None, scenario_sha256: str
-                    ) -> dict[str, Any]:
-    """Assess one body and write its outputs; never raises for a failing assessment.
+                    body_dir: str, iterations: int | None, scenario_sha256: str,
+                    point: Mapping[str, float] | None = None) -> dict[str, Any]:
+    """Assess one body (at one sweep point), write its outputs; never raises if it fails.
 
     Args:
         scenario: Scenario file path.
@@ -93,18 +119,26 @@ def assess_body_job(scenario: str, label: str, sex: str, stature_m: float, mass_
         body_dir: The body's output folder (replaced whole when the assessment succeeds).
         iterations: Learning trials (None: the scenario's).
         scenario_sha256: The scenario hash the caller saw, stored for reruns.
+        point: Sweep parameter values applied to the scenario (names with units,
+            ``dhm.study.sweep``), or None for the scenario as written.
 
     Returns:
-        The record: label, sex, stature, mass, ``status`` (``ok`` or ``failed``), OCRA index
+        The record: label, sex, stature, mass, with a point its parameter values and
+        ``point`` (its label), ``status`` (``ok`` or ``failed``), OCRA index
         and band per limb (None for a limb without actions), the largest peak %MVC and its
         joint, the largest upper-arm elevation [deg] of either arm, the largest fraction of the
         cycle with a shoulder beyond 80 deg (flexion or abduction, OCRA posture inputs),
         ``error`` (``Type: message`` or None) and the job's wall time [s].
     """
     t0 = time.perf_counter()
-    base = _base_record(label, sex, stature_m, mass_kg)
     try:
-        record = _assess(Path(scenario), base, Path(body_dir), iterations, scenario_sha256, t0)
+        swept = None if point is None else SweepPoint.of(point)
+    except InputError as exc:
+        return _error_record(_base_record(label, sex, stature_m, mass_kg), exc)
+    base = _base_record(label, sex, stature_m, mass_kg, swept)
+    try:
+        record = _assess(Path(scenario), base, Path(body_dir), iterations, scenario_sha256, t0,
+                         swept)
     except Exception as exc:  # noqa: BLE001 - one failing body must not lose the others
         record = _error_record(base, exc)
     record["wall_time_s"] = time.perf_counter() - t0
@@ -112,7 +146,7 @@ def assess_body_job(scenario: str, label: str, sex: str, stature_m: float, mass_
 
 
 def _assess(scenario: Path, base: dict[str, Any], body_dir: Path, iterations: int | None,
-            scenario_sha256: str, t0: float) -> dict[str, Any]:
+            scenario_sha256: str, t0: float, point: SweepPoint | None) -> dict[str, Any]:
     import numpy as np
 
     from dhm.assess import assess_scenario
@@ -128,7 +162,8 @@ def _assess(scenario: Path, base: dict[str, Any], body_dir: Path, iterations: in
                             f"study body {base['label']} ({subject.description})")
     record = dict(base)
     with output_folder(body_dir, force=True) as tmp:
-        a = assess_scenario(scenario, tmp / "body", iterations=iterations, subject=subject)
+        a = assess_scenario(scenario, tmp / "body", iterations=iterations, subject=subject,
+                            overrides=None if point is None else point.as_dict())
         for side, result in sorted(a.ocra.items()):
             record[f"ocra_{side}"] = float(result.index)
             record[f"band_{side}"] = result.band
@@ -146,6 +181,7 @@ def _assess(scenario: Path, base: dict[str, Any], body_dir: Path, iterations: in
                   if k.startswith("shoulder:") and "> 80 deg" in k]
         record["shoulder_beyond_80_fraction"] = max(beyond) if beyond else None
         stored = {"scenario_sha256": scenario_sha256, "iterations": iterations,
+                  **({} if point is None else {"point": point.as_dict()}),
                   "record": record | {"wall_time_s": time.perf_counter() - t0}}
         k = peak_load_sample(a)
         posture = {"t_s": float(a.time_s[k]), "working_hand": a.working_hand,
@@ -160,9 +196,12 @@ def _assess(scenario: Path, base: dict[str, Any], body_dir: Path, iterations: in
     return record
 
 
-def _reusable(body: Body, body_dir: Path, sha: str, iterations: int | None
-              ) -> dict[str, Any] | None:
-    """The stored record of a body already assessed for this scenario hash, else None."""
+def _reusable(body: Body, body_dir: Path, sha: str, iterations: int | None,
+              point: SweepPoint | None) -> dict[str, Any] | None:
+    """The stored record of a job already done, else None.
+
+    Done means: for this scenario hash, body size, sweep point values and iterations.
+    """
     try:
         summary = json.loads((body_dir / "summary.json").read_text(encoding="utf-8"))
         stored = json.loads((body_dir / RECORD_FILE).read_text(encoding="utf-8"))
@@ -173,7 +212,9 @@ def _reusable(body: Body, body_dir: Path, sha: str, iterations: int | None
             and stored.get("iterations") == iterations and record.get("status") == "ok"
             and record.get("label") == body.label and record.get("sex") == body.sex
             and record.get("stature_m") == float(body.stature_m)
-            and record.get("mass_kg") == float(body.mass_kg))
+            and record.get("mass_kg") == float(body.mass_kg)
+            and stored.get("point") == (None if point is None else point.as_dict())
+            and record.get("point") == (None if point is None else point.label))
     return record if same else None
 
 
@@ -201,27 +242,38 @@ def dask_executor(address: str) -> Iterator[Executor]:
 
 def run_study(scenario: Path, bodies: Sequence[Body], out_dir: Path, *, workers: int = 1,
               executor: Executor | None = None, iterations: int | None = 1,
-              progress: Callable[[int, int], None] | None = None) -> StudyResult:
-    """Assess ``scenario`` for every body; write ``study.csv``, ``study.json``, ``study.pdf``.
+              progress: Callable[[int, int], None] | None = None,
+              sweep: Mapping[str, Sequence[float]] | None = None) -> StudyResult:
+    """Assess ``scenario`` for every body and sweep point; write study.csv, .json and .pdf.
 
     Args:
         scenario: The scenario file (validated here once, before any job).
         bodies: The bodies, with unique labels.
-        out_dir: The study folder; each body's outputs go to ``out_dir/bodies/<label>/``.
+        out_dir: The study folder; each body's outputs go to ``out_dir/bodies/<label>/``,
+            with a sweep to ``out_dir/bodies/<label>/<point label>/``.
         workers: Processes of the default local pool (ignored when ``executor`` is given).
         executor: Any ``concurrent.futures.Executor`` (e.g. a Dask ``Client.get_executor()``);
             it is not shut down here. Default: a spawned process pool of ``workers``.
         iterations: Learning trials per body (None: the scenario's).
         progress: Called with (jobs done, jobs to run) as jobs finish.
+        sweep: Scenario parameters to sweep as a grid, name to values
+            (:func:`dhm.study.sweep.sweep_grid`), e.g. ``{"clip_force_n": [10.0, 20.0]}``;
+            None or empty: the scenario as written. The scenario's own ``sweep`` block is not
+            read here (the command line passes it).
 
     Returns:
-        The records in the order of ``bodies``; a failing body has ``status`` ``failed`` and
-        its error, the others are unaffected. Bodies whose folder already holds outputs for the
-        same scenario hash, size and iterations are reused, not run again.
+        The records in the order of ``bodies``, then of the sweep points; a failing job has
+        ``status`` ``failed`` and its error, the others are unaffected. Jobs whose folder
+        already holds outputs for the same scenario hash, size, sweep point values and
+        iterations are reused, not run again.
 
     Raises:
-        InputError: No bodies, duplicate labels, or fewer than one worker.
-        ScenarioError: The scenario is invalid.
+        InputError: No bodies, duplicate labels, fewer than one worker, a bad sweep, or more
+            than :data:`~dhm.study.sweep.MAX_STUDY_JOBS` jobs.
+        ScenarioError: The scenario is invalid, also at some sweep point (the message names
+            the parameter and value).
+        OutputError: ``out_dir`` holds the outputs of a study with a sweep and this one has
+            none, or the other way round.
     """
     from dhm.output import write_files
     from dhm.scenario.loader import load_scenario
@@ -237,18 +289,29 @@ def run_study(scenario: Path, bodies: Sequence[Body], out_dir: Path, *, workers:
         raise InputError(f"body labels must be unique, repeated: {', '.join(dupes)}")
     if executor is None and (not isinstance(workers, int) or workers < 1):
         raise InputError(f"workers must be a positive integer, got {workers!r}")
+    points = sweep_grid(sweep, bodies=len(bodies)) if sweep else ()
+    if len(bodies) > MAX_STUDY_JOBS:
+        raise InputError(f"{len(bodies)} bodies, more than the {MAX_STUDY_JOBS} jobs of one "
+                         "study; split the study")
     scenario = Path(scenario).resolve()
-    sha = load_scenario(scenario).sha256
+    loaded = load_scenario(scenario)
+    for point in points:  # every point is a valid scenario before any job runs
+        try:
+            apply_point(loaded.scenario, point.as_dict())
+        except ScenarioError as exc:
+            raise ScenarioError(f"{scenario.name}: sweep: {exc}") from None
+    sha = loaded.sha256
     out_dir = Path(out_dir).resolve()
     bodies_dir = out_dir / "bodies"
+    _check_layout(bodies_dir, bodies, swept=bool(points))
 
-    records: list[dict[str, Any] | None] = [None] * len(bodies)
-    todo: list[int] = []
-    for i, body in enumerate(bodies):
-        records[i] = _reusable(body, bodies_dir / body.label, sha, iterations)
-        if records[i] is None:
-            todo.append(i)
-    skipped = tuple(bodies[i].label for i in range(len(bodies)) if i not in todo)
+    jobs: list[tuple[Body, SweepPoint | None, Path]] = [
+        (b, p, bodies_dir / b.label / p.label if p is not None else bodies_dir / b.label)
+        for b in bodies for p in (points or (None,))]
+    records: list[dict[str, Any] | None] = [
+        _reusable(b, job_dir, sha, iterations, p) for b, p, job_dir in jobs]
+    todo = [i for i, r in enumerate(records) if r is None]
+    skipped = tuple(job_name(r) for r in records if r is not None)
 
     if todo:
         own = executor is None
@@ -257,19 +320,19 @@ def run_study(scenario: Path, bodies: Sequence[Body], out_dir: Path, *, workers:
         try:
             futures: dict[Future[dict[str, Any]], int] = {}
             for i in todo:
-                b = bodies[i]
+                b, p, job_dir = jobs[i]
                 fut = pool.submit(assess_body_job, str(scenario), b.label, b.sex,
-                                  float(b.stature_m), float(b.mass_kg),
-                                  str(bodies_dir / b.label), iterations, sha)
+                                  float(b.stature_m), float(b.mass_kg), str(job_dir),
+                                  iterations, sha, None if p is None else p.as_dict())
                 futures[fut] = i
             for done, fut in enumerate(as_completed(futures), start=1):
                 i = futures[fut]
-                b = bodies[i]
+                b, p, _ = jobs[i]
                 try:
                     records[i] = fut.result()
-                except Exception as exc:  # noqa: BLE001 - e.g. a broken pool: fail this body, keep the rest
+                except Exception as exc:  # noqa: BLE001 - e.g. a broken pool: fail this job, keep the rest
                     records[i] = _error_record(
-                        _base_record(b.label, b.sex, b.stature_m, b.mass_kg), exc)
+                        _base_record(b.label, b.sex, b.stature_m, b.mass_kg, p), exc)
                 if progress is not None:
                     progress(done, len(todo))
         finally:
@@ -278,13 +341,36 @@ def run_study(scenario: Path, bodies: Sequence[Body], out_dir: Path, *, workers:
 
     final = tuple(r for r in records if r is not None)
     result = StudyResult(out_dir=out_dir, records=final, jobs_run=len(todo), skipped=skipped,
-                         wall_time_s=time.perf_counter() - t0)
-    write_files(out_dir, {"study.csv": study_csv(final),
+                         wall_time_s=time.perf_counter() - t0, points=points)
+    parameters = tuple(points[0].as_dict()) if points else ()
+    write_files(out_dir, {"study.csv": study_csv(final, parameters),
                           "study.json": study_json(result, scenario, sha, iterations)})
     worst = worst_record(final)
-    posture = _read_posture(bodies_dir / worst["label"]) if worst is not None else None
-    write_study_pdf(final, scenario.name, sha, out_dir / "study.pdf", worst_posture=posture)
+    posture = None
+    if worst is not None:
+        job_dir = bodies_dir / worst["label"]
+        posture = _read_posture(job_dir / worst["point"] if "point" in worst else job_dir,
+                                job_name(worst))
+    write_study_pdf(final, scenario.name, sha, out_dir / "study.pdf", worst_posture=posture,
+                    parameters=parameters)
     return result
+
+
+def _check_layout(bodies_dir: Path, bodies: Sequence[Body], swept: bool) -> None:
+    """Refuse to mix a study with a sweep and one without in one folder.
+
+    Otherwise a run of one kind would replace the body folders of the other.
+    """
+    for b in bodies:
+        body_dir = bodies_dir / b.label
+        if not body_dir.is_dir():
+            continue
+        flat = (body_dir / RECORD_FILE).is_file()
+        nested = any((d / RECORD_FILE).is_file() for d in body_dir.iterdir() if d.is_dir())
+        if (swept and flat) or (not swept and nested):
+            have, want = ("no", "a") if swept else ("a", "no")
+            raise OutputError(f"{body_dir}: holds the outputs of a study with {have} parameter "
+                              f"sweep and this one has {want} sweep; use another output folder")
 
 
 def worst_record(records: Sequence[dict[str, Any]]) -> dict[str, Any] | None:
@@ -297,13 +383,13 @@ def worst_record(records: Sequence[dict[str, Any]]) -> dict[str, Any] | None:
     return None if best is None else best[1]
 
 
-def _read_posture(body_dir: Path) -> dict[str, Any] | None:
-    """A body's stored posture with its label, or None (e.g. a folder from an older dhm)."""
+def _read_posture(job_dir: Path, name: str) -> dict[str, Any] | None:
+    """A job's stored posture with its name as ``label``, or None (e.g. from an older dhm)."""
     try:
-        posture = json.loads((body_dir / POSTURE_FILE).read_text(encoding="utf-8"))
+        posture = json.loads((job_dir / POSTURE_FILE).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
-    return posture | {"label": body_dir.name}
+    return posture | {"label": name}
 
 
 #: The bodies of ``bench_study``, all of which the shipped instrument-panel scenario accepts
@@ -342,23 +428,41 @@ def _cell(value: Any) -> str:
     return str(value)
 
 
-def study_csv(records: Sequence[dict[str, Any]]) -> str:
-    """``study.csv``: one row per body in :data:`CSV_COLUMNS` (floats to full precision)."""
+def study_csv(records: Sequence[dict[str, Any]], parameters: Sequence[str] = ()) -> str:
+    """``study.csv``: one row per record in :func:`csv_columns` (floats to full precision).
+
+    Args:
+        records: The study's records, in order.
+        parameters: The swept parameters (none without a sweep).
+    """
+    columns = csv_columns(parameters)
     out = io.StringIO()
     w = csv.writer(out, lineterminator="\n")
-    w.writerow(CSV_COLUMNS)
+    w.writerow(columns)
     for r in records:
-        w.writerow([_cell(r.get(c)) for c in CSV_COLUMNS])
+        w.writerow([_cell(r.get(c)) for c in columns])
     return out.getvalue()
 
 
 def study_json(result: StudyResult, scenario: Path, sha: str, iterations: int | None) -> str:
-    """``study.json``: the scenario, the run's counts and wall time, every record in full."""
+    """``study.json``: the scenario, the sweep, the run's counts and wall time, every record.
+
+    ``sweep`` is null without a sweep, else the swept parameters with their values and the
+    point labels in grid order; ``failed`` and ``skipped`` name jobs as :func:`job_name`.
+    """
     from dhm import __version__
 
+    sweep = None
+    if result.points:
+        names = tuple(result.points[0].as_dict())
+        sweep = {"parameters": {n: list(dict.fromkeys(p.as_dict()[n] for p in result.points))
+                                for n in names},
+                 "points": [p.label for p in result.points]}
+    bodies = len(result.records) // max(1, len(result.points))
     doc = {"dhm_version": __version__, "scenario_file": scenario.name,
-           "scenario_sha256": sha, "iterations": iterations, "bodies": len(result.records),
+           "scenario_sha256": sha, "iterations": iterations, "bodies": bodies,
+           "sweep": sweep, "jobs": len(result.records),
            "jobs_run": result.jobs_run, "skipped": list(result.skipped),
-           "failed": [r["label"] for r in result.failed],
+           "failed": [job_name(r) for r in result.failed],
            "wall_time_s": result.wall_time_s, "records": list(result.records)}
     return json.dumps(doc, indent=2) + "\n"
