@@ -192,3 +192,44 @@ def test_static_boxes_collide_with_the_body():
         assert depth < 0.003
     finally:
         world.close()
+
+
+def test_consecutive_plans_hand_orientation_references_meet_when_the_root_moves():
+    # Two movements whose postures differ in the root's pose: the hand orientation read from
+    # the reference posture must end the first movement where it starts the second (with the
+    # root held at the first posture's pose it jumped by the root's rotation).
+    import pinocchio as pin
+
+    key = CONTROL_BODIES[0]
+    skeleton, urdf = body(*key)
+    ctrl = controller(*key)
+    start = standing(*key).q
+    mid = start.copy()
+    tilt = pin.Quaternion(pin.exp3(np.array([0.0, 0.15, 0.05])))  # the pelvis leans 9 deg
+    mid[3:7] = tilt.coeffs()
+    mid[0] += 0.03
+    mid[7 + 24] += 0.4  # r_shoulder_flexion
+    end = mid.copy()
+    end[7 + 27] += 0.3  # r_elbow_flexion
+    hand = plan_hand_trajectory([np.zeros(3), np.zeros(3)], [np.eye(3), np.eye(3)], 1.0)
+    first = MotionPlan(PoseTargets.of(ctrl, start), PoseTargets.of(ctrl, mid), hand, 0.0, 1.0,
+                       orientation_from_posture=True)
+    second = MotionPlan(PoseTargets.of(ctrl, mid), PoseTargets.of(ctrl, end), hand, 1.0, 1.0,
+                        orientation_from_posture=True)
+    first.apply(ctrl, 1.0)
+    r_end = ctrl.hand_task.rotation.copy()
+    second.apply(ctrl, 1.0)
+    r_start = ctrl.hand_task.rotation.copy()
+    assert np.linalg.norm(pin.log3(r_end.T @ r_start)) < 1e-9
+    # ... and it is the hand's orientation at the posture itself, root included.
+    np.testing.assert_allclose(r_start, ctrl.state(mid, np.zeros(45)).frames["r_palm"].rotation,
+                               atol=1e-9)
+    # Halfway, the angular velocity reference is the derivative of that orientation.
+    eps = 1e-6
+    rots = []
+    for t in (0.5 - eps, 0.5 + eps):
+        first.apply(ctrl, t)
+        rots.append(ctrl.hand_task.rotation.copy())
+    first.apply(ctrl, 0.5)
+    omega_fd = rots[0] @ pin.log3(rots[0].T @ rots[1]) / (2 * eps)
+    np.testing.assert_allclose(ctrl.hand_task.twist[3:], omega_fd, atol=1e-5)

@@ -94,11 +94,14 @@ class MotionPlan:
         s, ds, dds = minimum_jerk_profile((t_s - self.start_s) / d)
         ds, dds = ds / d, dds / (d * d)
         a, b = self.start, self.end
-        dq = b.q[7:] - a.q[7:]
-        q_ref = a.q.copy()
-        q_ref[7:] += s * dq
-        v_ref = np.zeros(controller.model.nv)
-        v_ref[6:] = ds * dq
+        # The whole body moves from posture a to b, the root too (along the SE(3) screw,
+        # whose body-frame velocity is constant): the hand orientation read from the reference
+        # posture then ends exactly where the next movement's begins. With the root held at
+        # a's pose it jumped by the root's rotation at every boundary (11 deg when the body
+        # leant into a push; the wrist whipped to 1.5 rad/s, measured).
+        dq = pin.difference(controller.model, a.q, b.q)
+        q_ref = pin.interpolate(controller.model, a.q, b.q, s)
+        v_ref = ds * dq
         controller.posture_task.set_reference(q_ref, v_ref)
         dc = b.com_m - a.com_m
         controller.com_task.set_reference(a.com_m + s * dc, ds * dc, dds * dc)
@@ -122,15 +125,16 @@ class MotionPlan:
 
 
 def _posture_hand_orientation(controller: WholeBodyController, q: FloatArray, v: FloatArray,
-                              joint_acc: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Hand orientation, angular velocity and (drift-free) acceleration at posture (q, v)."""
+                              acc: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Hand orientation, angular velocity and (drift-free) acceleration at posture (q, v).
+
+    ``v`` and ``acc`` are full generalised velocity and acceleration (nv, root included).
+    """
     model = controller.model
     data = controller.fd_data
     fid = model.getFrameId(controller.config.hand_frame)
     jac = pin.computeFrameJacobian(model, data, q, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
     rotation = data.oMf[fid].rotation.copy()
-    acc = np.zeros(model.nv)
-    acc[6:] = joint_acc
     return rotation, jac[3:6] @ v, jac[3:6] @ acc
 
 
