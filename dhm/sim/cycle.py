@@ -506,8 +506,11 @@ def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBody
         if action.action == "reach":
             assert insert is not None
             pick, rot = pick_palm(np.asarray(insert.pick_position_m))
-            go([hand, *clearing_path(hand, pick, spec.boxes), pick], insert.size_m, action,
-               f"3D Fitts law over the path, target {insert.size_m * 100:.1f} cm", rot)
+            # The last few centimetres straight down onto the part, as a person places the
+            # hand: a diagonal descent ends with the heel of the hand low over the table edge.
+            above = pick + [0.0, 0.0, APPROACH_M]
+            go([hand, *clearing_path(hand, above, spec.boxes), above, pick], insert.size_m,
+               action, f"3D Fitts law over the path, target {insert.size_m * 100:.1f} cm", rot)
         elif action.action == "grasp":
             assert insert is not None
             hold(GRASP_S, action, "fixed grasp time (assumption)")
