@@ -392,8 +392,7 @@ def _read_posture(job_dir: Path, name: str) -> dict[str, Any] | None:
     return posture | {"label": name}
 
 
-#: The bodies of ``bench_study``, all of which the shipped instrument-panel scenario accepts
-#: (ANSUR II male p5 and p50 and female p5 end in an infeasible QP there, docs/studies.md).
+#: The bodies of ``bench_study`` (kept from the first measurement so the figures compare).
 BENCH_BODIES: tuple[Body, ...] = (
     Body("female_p50", "female", 1.626, 66.8), Body("female_p95", "female", 1.740, 87.1),
     Body("male_p95", "male", 1.870, 110.7), Body("male_1.900m_95.0kg", "male", 1.90, 95.0))
