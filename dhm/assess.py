@@ -88,7 +88,8 @@ def assess_scenario(path: Path, work_dir: Path, *, iterations: int | None = None
                          else (sc.shift.lunch.start_min, sc.shift.lunch.duration_min)))
     f = sc.factors
     factors = AdditionalFactors(gloves=f.gloves, vibration=f.vibration, precision=f.precision,
-                                cold=f.cold, fraction_of_cycle=f.fraction_of_cycle)
+                                cold=f.cold, fraction_of_cycle=f.fraction_of_cycle,
+                                impact=f.impact)
     for side in ("right", "left"):
         s = side[0]
         angles = {dof: q_rad[:, col[f"{s}_{dof}"]] for dof in UPPER_LIMB_DOFS}

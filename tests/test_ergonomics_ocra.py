@@ -260,6 +260,8 @@ def test_adm_rows():
     assert additional_multiplier(AdditionalFactors(gloves=True,
                                                    fraction_of_cycle=0.5)).value == pytest.approx(
         0.925)
+    hammer = additional_multiplier(AdditionalFactors(impact=True, fraction_of_cycle=2 / 3))
+    assert hammer.value == 0.90 and hammer.governing == "impact"
     with pytest.raises(InputError, match=r"fraction_of_cycle should be in \[0, 1\], got 1.5"):
         AdditionalFactors(gloves=True, fraction_of_cycle=1.5)
 

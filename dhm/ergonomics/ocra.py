@@ -125,6 +125,8 @@ class AdditionalFactors:
         vibration: Vibrating tools are used.
         precision: High-precision work (placing within about 1-2 mm).
         cold: Work with cold objects or in a cold environment.
+        impact: The hand is used as a hammer, or the skin is compressed locally (ISO 11228-3
+            lists "compression or impact" among the additional factors).
         fraction_of_cycle: Fraction of the cycle time the factors are present (1 = throughout).
     """
 
@@ -133,6 +135,7 @@ class AdditionalFactors:
     precision: bool = False
     cold: bool = False
     fraction_of_cycle: float = 1.0
+    impact: bool = False
 
     def __post_init__(self) -> None:
         f = float(self.fraction_of_cycle)
@@ -145,7 +148,7 @@ class AdditionalFactors:
     def present(self) -> tuple[str, ...]:
         """Names of the factors present."""
         flags = {"gloves": self.gloves, "vibration": self.vibration,
-                 "precision": self.precision, "cold": self.cold}
+                 "precision": self.precision, "cold": self.cold, "impact": self.impact}
         return tuple(name for name, on in flags.items() if on)
 
 

@@ -25,7 +25,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Literal
 
@@ -36,8 +37,13 @@ import pinocchio as pin
 from dhm.body import Skeleton, Subject, build_skeleton, write_body_model
 from dhm.body.engines import load_pinocchio
 from dhm.body.segments import PALM_CENTRE_FRACTION
-from dhm.control.controller import RIGHT_HAND_CHAIN, ControllerConfig, WholeBodyController
+from dhm.control.controller import (
+    RIGHT_HAND_CHAIN,
+    ControllerConfig,
+    WholeBodyController,
+)
 from dhm.control.learning import LearningGains
+from dhm.control.tasks import Gains
 from dhm.control.posture import (
     RELAXED_ELBOW_FLEXION_RAD,
     PostureSolution,
@@ -166,6 +172,8 @@ class CycleSpec:
         cycle_time_s: Cycle time [s] (the actions take part of it, the rest is idle).
         learning_iterations: Trials of the cycle (the last is assessed).
         gains: Learning gains.
+        controller: Controller settings replacing the defaults, by the scenario's names
+            (``simulation.controller``; see :func:`configure_controller`).
     """
 
     subject: Subject
@@ -177,6 +185,41 @@ class CycleSpec:
     cycle_time_s: float = 30.0
     learning_iterations: int = 3
     gains: LearningGains = field(default_factory=LearningGains)
+    controller: Mapping[str, float | str] = field(default_factory=dict)
+
+
+#: Scenario controller overrides: gains -> ControllerConfig fields, weights -> TaskWeights.
+_GAIN_FIELDS = {"hand_kp_per_s2": "hand_gains", "com_kp_per_s2": "com_gains",
+                "posture_kp_per_s2": "posture_gains",
+                "orientation_kp_per_s2": "orientation_gains"}
+_WEIGHT_FIELDS = {"com_weight": "com", "hand_weight": "hand", "posture_weight": "posture",
+                  "head_weight": "head", "torso_weight": "torso"}
+
+
+def configure_controller(config: ControllerConfig,
+                         overrides: Mapping[str, float | str]) -> ControllerConfig:
+    """``config`` with a scenario's ``simulation.controller`` overrides applied.
+
+    Gains ``*_kp_per_s2`` become critically damped task gains, ``*_weight`` the feedforward
+    task weights, ``solver`` the QP backend of both QPs.
+
+    Raises:
+        InputError: An override name dhm does not know.
+    """
+    changes: dict[str, object] = {}
+    weights: dict[str, float] = {}
+    for name, value in overrides.items():
+        if name == "solver":
+            changes["solver"] = str(value)
+        elif name in _GAIN_FIELDS:
+            changes[_GAIN_FIELDS[name]] = Gains(float(value))
+        elif name in _WEIGHT_FIELDS:
+            weights[_WEIGHT_FIELDS[name]] = float(value)
+        else:
+            raise InputError(f"unknown controller override {name!r}")
+    if weights:
+        changes["weights"] = replace(config.weights, **weights)
+    return replace(config, **changes)
 
 
 @dataclass(frozen=True)
@@ -371,8 +414,9 @@ def simulate_cycle(spec: CycleSpec, work_dir: Path,
     # singular for the controller.
     stand = standing_posture(urdf, skeleton, elbow_flexion_rad=RELAXED_ELBOW_FLEXION_RAD)
     rho = tuple(j if not j.startswith("r_") else f"{side}_{j[2:]}" for j in RIGHT_HAND_CHAIN)
-    controller = WholeBodyController(load_pinocchio(urdf), skeleton,
-                                     ControllerConfig(hand_frame=frame, rho_joints=rho))
+    config = configure_controller(ControllerConfig(hand_frame=frame, rho_joints=rho),
+                                  spec.controller)
+    controller = WholeBodyController(load_pinocchio(urdf), skeleton, config)
     # The idle arm is held firmly: with the posture task's light default weight it swings
     # forward as the trunk leans and strikes the table (measured).
     other = "l_" if side == "r" else "r_"
@@ -624,4 +668,6 @@ def cycle_spec_from_scenario(loaded: object) -> CycleSpec:
         inserts=inserts, boxes=boxes, meshes=meshes, cycle_time_s=sc.cycle.cycle_time_s,
         learning_iterations=sc.simulation.learning_iterations,
         gains=LearningGains(**overrides),
+        controller={k: v for k, v in sc.simulation.controller.model_dump().items()
+                    if v is not None},
     )
