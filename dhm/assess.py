@@ -97,11 +97,14 @@ def assess_scenario(path: Path, work_dir: Path, *, iterations: int | None = None
         for dof, series in mvc_percent(torques, strengths).items():
             mvc[f"{s}_{dof}"] = series
         actions = tuple(a.action for a in sc.cycle.actions if a.hand == side)
-        if actions:
-            motion = LimbMotion(side=side, time_s=t, angles_rad=angles, torques_nm=torques,
-                                technical_actions=actions, grip=sc.cycle.grip,
-                                simulated_s=run.simulated_s)
-            ocra[side] = assess_limb(motion, sc.cycle.cycle_time_s, shift, factors, strengths)
+        # A limb without technical actions is still scored, as a checklist scores both: ATA 0
+        # gives index 0, and its multipliers show the idle arm's postures and efforts. It holds
+        # nothing, so no grip.
+        motion = LimbMotion(side=side, time_s=t, angles_rad=angles, torques_nm=torques,
+                            technical_actions=actions,
+                            grip=sc.cycle.grip if actions else "none",
+                            simulated_s=run.simulated_s)
+        ocra[side] = assess_limb(motion, sc.cycle.cycle_time_s, shift, factors, strengths)
     series = _posture_series(model, q, t, col)
     hand_force = run.history.force_profiles_n[-1]
     return Assessment(

@@ -47,6 +47,11 @@ def test_every_shipped_scenario_yields_all_four_outputs(name, tmp_root):
     assert right["band"] in ("green", "yellow", "red") and right["index"] > 0.0
     assert (out / "report.pdf").read_bytes().startswith(b"%PDF")
     assert b"OCRA right limb" in (out / "report.pdf").read_bytes()
+    assert b"OCRA left limb" in (out / "report.pdf").read_bytes()
+    # The left hand has no technical action in the shipped cycles: scored, ATA 0, index 0.
+    left = summary["ocra"]["left"]
+    assert left["technical_actions_per_cycle"] == 0.0 and left["index"] == 0.0
+    assert left["rta"] > 0.0 and left["band"] == "green"
     assert (out / "recording.rrd").read_bytes()[:4] == b"RRF2"
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
     assert header[0] == "time_s" and "r_shoulder_flexion_deg" in header
