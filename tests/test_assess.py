@@ -80,8 +80,9 @@ def test_the_trunk_stays_upright_while_the_arm_works_at_the_panel(tmp_root):
 
 
 @cache
-def _assessment(clip_force_n=20.0):
-    """The instrument-panel scenario (one trial), copied with its meshes and a clip force."""
+def _assessment(clip_force_n=20.0, clip_hold_s=0.0):
+    """The instrument-panel scenario (one trial), copied with its meshes, a clip force and a
+    hold of the force once seated."""
     import shutil
     import tempfile
 
@@ -89,7 +90,11 @@ def _assessment(clip_force_n=20.0):
     shutil.copytree(ROOT / "scenarios" / "meshes", folder / "meshes")
     text = (ROOT / "scenarios" / "instrument_panel_clip.yaml").read_text()
     path = folder / "scenario.yaml"
-    path.write_text(text.replace("clip_force_n: 20.0", f"clip_force_n: {clip_force_n}"))
+    text = text.replace("clip_force_n: 20.0", f"clip_force_n: {clip_force_n}")
+    if clip_hold_s:
+        text = text.replace("    mass_kg: 0.02\n", f"    mass_kg: 0.02\n    clip_hold_s: {clip_hold_s}\n")
+        assert text.count("clip_hold_s") == 2
+    path.write_text(text)
     return assess_scenario(path, folder / "body", iterations=1)
 
 
@@ -108,9 +113,29 @@ def test_doubling_the_clip_force_raises_peak_mvc_and_the_index():
         return max(float(v[mask].max()) for k, v in a.mvc_percent.items() if k.startswith("r_"))
 
     assert clip_peak(doubled) > 1.2 * clip_peak(base)
-    # The force multiplier reads the mean effort; at these low efforts both stay at FoM 1, so
-    # the index may not move (a 40 N clip, which would, exceeds this operator's reach, above).
+    # The force multiplier reads the mean effort over the cycle: two 0.5 s pushes barely move
+    # it (FoM 1 at 10 and 20 N), so the index may not move here; see the held clip below.
     assert doubled.ocra["right"].index >= base.ocra["right"].index
+
+
+def test_doubling_a_held_clip_force_lowers_fom_and_raises_the_index():
+    # Clips held 3 s once seated: 20 N -> 40 N (measured: FoM 0.930 -> 0.899, index 2.02 ->
+    # 2.10, peak right-arm %MVC 14 -> 21).
+    base, doubled = _assessment(20.0, 3.0), _assessment(40.0, 3.0)
+    fom = {k: a.ocra["right"].multipliers["force"].value for k, a in (("base", base),
+                                                                      ("doubled", doubled))}
+    assert fom["doubled"] < fom["base"] - 0.01
+    assert doubled.ocra["right"].index > 1.02 * base.ocra["right"].index
+
+    def peak(a):
+        return max(v for k, v in a.peak_mvc_percent.items() if k.startswith("r_"))
+
+    assert peak(doubled) > 1.3 * peak(base)
+    # The hold is part of the clip action and its load lasts the whole hold.
+    clip = next(x for x in base.actions if x.action == "clip")
+    assert clip.duration_s == pytest.approx(0.5 + 3.0)
+    during = (base.time_s > clip.start_s + 1.0) & (base.time_s < clip.start_s + 3.4)
+    assert base.hand_force_n[during].min() > 0.9 * 20.0
 
 
 def test_adding_breaks_lowers_the_index():

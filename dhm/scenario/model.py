@@ -36,6 +36,8 @@ MAX_FORCE_N = 500.0
 MAX_STIFFNESS_N_PER_M = 1.0e6
 #: Largest clip travel ``clip_force_n / clip_stiffness_n_per_m`` [m] before the clip seats.
 MAX_CLIP_TRAVEL_M = 0.1
+#: Longest hold of the clipping force once seated [s].
+MAX_CLIP_HOLD_S = 60.0
 #: Largest insert mass [kg] (the ISO 11228-1 reference mass).
 MAX_INSERT_MASS_KG = 25.0
 #: Largest Fitts target size of an insert [m].
@@ -262,6 +264,9 @@ class Insert(_Model):
     """Target size for the Fitts law (the placing tolerance) [m]."""
     mass_kg: Annotated[float, Strict(), Field(ge=0.0, le=MAX_INSERT_MASS_KG)]
     """Insert mass carried by the hand [kg]."""
+    clip_hold_s: Annotated[float, Strict(), Field(ge=0.0, le=MAX_CLIP_HOLD_S)] = 0.0
+    """Time the clipping force is held once the clip is seated (a snap fit that must be kept
+    pressed, an adhesive part) [s]; 0: released as soon as it seats."""
 
     @model_validator(mode="after")
     def _clip(self) -> Insert:

@@ -133,6 +133,7 @@ class InsertSpec:
         clip_stiffness_n_per_m: Stiffness of the clip until it snaps [N/m].
         size_m: Its size, the Fitts target width [m].
         mass_kg: Its mass [kg].
+        clip_hold_s: Time the clipping force is held once seated [s].
     """
 
     name: str
@@ -143,6 +144,7 @@ class InsertSpec:
     clip_stiffness_n_per_m: float
     size_m: float
     mass_kg: float
+    clip_hold_s: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -436,10 +438,11 @@ def simulate_cycle(spec: CycleSpec, work_dir: Path,
                 weight = (0.0, 0.0, -mass * GRAVITY_M_S2)
                 loads.append(HandWrench(frame, weight))
                 expected[0:3] += weight
-        for start, end, clip in clips:
+        for start, seated, end, clip in clips:
             if start <= t < end:
+                # The push builds up while the hand travels to the seat, then is held.
                 loads.append(clip)
-                s, _, _ = minimum_jerk_profile((t - start) / (end - start))
+                s, _, _ = minimum_jerk_profile(min(1.0, (t - start) / (seated - start)))
                 expected[0:3] += -clip.f_max * s * clip.direction
             elif end <= t < end + RELEASE_S:
                 # The push relaxes over the release: a clip's reaction and the body's
@@ -474,7 +477,7 @@ def simulate_cycle(spec: CycleSpec, work_dir: Path,
 def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBodyController,
           stand: PostureSolution, frame: str, reaction_s: float
           ) -> tuple[list[Segment], list[MotionPlan], list[tuple[float, float, float]],
-                     list[tuple[float, float, _Clip]]]:
+                     list[tuple[float, float, float, _Clip]]]:
     """Durations, postures and motion plans of every action, in order."""
     zero = np.zeros(controller.model.nv)
     rest = stand.frame_positions_m[frame]
@@ -485,7 +488,7 @@ def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBody
     plans = [MotionPlan(PoseTargets.of(controller, stand.q), PoseTargets.of(controller, stand.q),
                         None, 0.0, max(reaction_s, controller.config.control_dt_s))]
     weights: list[tuple[float, float, float]] = []
-    clips: list[tuple[float, float, _Clip]] = []
+    clips: list[tuple[float, float, float, _Clip]] = []  # (start, seated, released, clip)
     carried: tuple[str, float] | None = None  # (insert, grasp time)
 
     side = frame[0]
@@ -598,16 +601,22 @@ def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBody
             plans.append(MotionPlan(PoseTargets.of(controller, posture.q),
                                     PoseTargets.of(controller, new.q), traj, t, CLIP_S,
                                     orientation_from_posture=True))
-            segments.append(Segment(action, t, CLIP_S, tuple(target),
-                                    f"fixed push time (assumption), {insert.clip_force_n:g} N"))
+            how = f"fixed push time (assumption), {insert.clip_force_n:g} N"
+            if insert.clip_hold_s > 0.0:
+                how += f", then held {insert.clip_hold_s:g} s"
+            segments.append(Segment(action, t, CLIP_S + insert.clip_hold_s, tuple(target), how))
             posture, hand = new, np.asarray(f1.position_m)
             t += CLIP_S
+            if insert.clip_hold_s > 0.0:
+                targets = PoseTargets.of(controller, posture.q)
+                plans.append(MotionPlan(targets, targets, None, t, insert.clip_hold_s))
             # The clip seats when the palm (the frame the loads act at) passes its seat point.
             seated = InsertSpec(insert.name, insert.pick_position_m,
                                 tuple(float(x) for x in hand_before), insert.clip_direction,
                                 insert.clip_force_n, insert.clip_stiffness_n_per_m,
                                 insert.size_m, insert.mass_kg)
-            clips.append((start, t, _Clip(frame, seated)))
+            clips.append((start, t, t + insert.clip_hold_s, _Clip(frame, seated)))
+            t += insert.clip_hold_s
         elif action.action == "release":
             if carried is not None:
                 mass = spec.inserts[carried[0]].mass_kg
@@ -659,7 +668,8 @@ def cycle_spec_from_scenario(loaded: object) -> CycleSpec:
                    for m in sc.workstation.meshes)
     inserts = {i.name: InsertSpec(i.name, local(i.pick_position_m), local(i.clip_position_m),
                                   local_dir(i.clip_direction), i.clip_force_n,
-                                  i.clip_stiffness_n_per_m, i.size_m, i.mass_kg)
+                                  i.clip_stiffness_n_per_m, i.size_m, i.mass_kg,
+                                  i.clip_hold_s)
                for i in sc.inserts}
     overrides = {k: v for k, v in sc.simulation.learning.model_dump().items() if v is not None}
     return CycleSpec(
