@@ -3,12 +3,20 @@
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from dhm.control.controller import ControllerConfig
 from dhm.errors import InputError
 from dhm.scenario.loader import load_scenario
-from dhm.sim.cycle import configure_controller, cycle_spec_from_scenario
+from dhm.sim.cycle import (
+    FIRST_VIA_MIN_FRACTION,
+    HAND_CLEARANCE_M,
+    BoxSpec,
+    clearing_path,
+    configure_controller,
+    cycle_spec_from_scenario,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -61,3 +69,28 @@ def test_simulate_cycle_builds_its_controller_with_the_overrides(tmp_path, monke
     config = seen["config"]
     assert config.orientation_gains.kp == 9.0 and config.solver == "proxqp"
     assert config.hand_frame == "r_palm"
+
+
+TABLE = BoxSpec("table", (0.40, 0.0, 0.84), (0.40, 0.80, 0.04))  # top 0.86 m, x 0.2-0.6
+
+
+def test_clearing_path_climbs_early_over_a_table_and_descends_onto_the_part():
+    rest, pick = np.array([0.08, -0.18, 0.76]), np.array([0.29, -0.23, 0.975])
+    vias = clearing_path(rest, pick, (TABLE,))
+    safe = 0.86 + HAND_CLEARANCE_M
+    assert len(vias) == 2 and all(v[2] == pytest.approx(safe) for v in vias)
+    # The rest hand is already within the grown footprint: the climb ends at the earliest
+    # allowed fraction, well before the table's front face (x = 0.2).
+    first = rest + FIRST_VIA_MIN_FRACTION * (pick - rest)
+    np.testing.assert_allclose(vias[0][:2], first[:2], atol=1e-12)
+    assert vias[0][0] < 0.2 - 0.05
+    # Leaving the path: it stays at the safe height until 0.9 of the way (the part is on the
+    # table), then goes down to the part.
+    np.testing.assert_allclose(vias[1][:2], (rest + 0.9 * (pick - rest))[:2], atol=1e-12)
+
+
+def test_clearing_path_ignores_boxes_not_under_the_movement():
+    high = np.array([0.1, -0.2, 1.2]), np.array([0.4, -0.2, 1.3])  # both ends above the safe height
+    assert clearing_path(*high, (TABLE,)) == []
+    beside = np.array([0.0, 0.8, 0.7]), np.array([0.1, 0.9, 0.75])  # far to the left of the table
+    assert clearing_path(*beside, (TABLE,)) == []

@@ -76,6 +76,13 @@ PALM_ABOVE_PART_M = 0.05
 LIFT_M = 0.06
 APPROACH_M = 0.05
 HAND_CLEARANCE_M = 0.18
+#: Earliest point of the climb to the clearance height, as a fraction of the straight path
+#: [-]. At 1/3 the hand of the instrument-panel reach was still rising as its fingers, swung
+#: forward by the flexing elbow, passed the table's front face; they struck it once learning
+#: shifted the path (trial 3, measured). At 0.1 five trials run without contact. (A climb
+#: straight up from the straight hanging arm is singular; the standing posture's relaxed elbow
+#: avoids that.)
+FIRST_VIA_MIN_FRACTION = 0.1
 #: Fitts target sizes [m] for positioning at the clip and for the return to the resting hand
 #: zone (assumptions: the clip's capture tolerance, a relaxed hand zone).
 POSITION_TARGET_M = 0.01
@@ -362,8 +369,8 @@ def clearing_path(start: FloatArray, end: FloatArray, boxes: tuple[BoxSpec, ...]
     crosses some, the hand travels at least HAND_CLEARANCE_M above the highest of those
     box tops from where it enters the grown footprints to where it leaves them, so that it
     climbs before it is over a box and descends only once it is clear of it (a descent started
-    over the edge put the finger tips into a table, measured). The climb is never straight up
-    from the resting hand: that is a singular direction of the hanging arm.
+    over the edge put the finger tips into a table, measured). The climb reaches the clearance
+    height no earlier than FIRST_VIA_MIN_FRACTION of the path, so it is never straight up.
     """
     start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
     top, t_in, t_out = -np.inf, 1.0, 0.0
@@ -383,7 +390,7 @@ def clearing_path(start: FloatArray, end: FloatArray, boxes: tuple[BoxSpec, ...]
     if not np.isfinite(top) or min(start[2], end[2]) >= safe:
         return []
     # Reach the safe height on entering, leave it on exiting; keep both inside the movement.
-    fractions = (min(max(t_in, 1.0 / 3.0), 0.5), max(min(t_out, 0.9), 0.5))
+    fractions = (min(max(t_in, FIRST_VIA_MIN_FRACTION), 0.5), max(min(t_out, 0.9), 0.5))
     vias = []
     for fraction in fractions:
         via = start + fraction * (end - start)
