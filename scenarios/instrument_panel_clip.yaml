@@ -70,8 +70,8 @@ factors:
   cold: false
   fraction_of_cycle: 0.35     # positioning and clipping
 simulation:
-  learning_iterations: 1    # learning over a whole work cycle is not yet stable past
-                          # trial 2 (docs/assessment.md); trial 1 is assessed
+  learning_iterations: 5    # trial 5 is assessed; learning over this cycle is stable for the
+                          # p50 woman and men here, not yet for every body (docs/assessment.md)
   seed: 0
 population:                 # who `dhm-assess study` assesses (docs/studies.md)
   - family:female:4         # mean woman + 4 boundary cases of the 90 % stature-mass ellipse

@@ -60,6 +60,6 @@ factors:
   precision: true
   fraction_of_cycle: 0.35
 simulation:
-  learning_iterations: 1    # learning over a whole work cycle is not yet stable past
-                          # trial 2 (docs/assessment.md); trial 1 is assessed
+  learning_iterations: 1    # learning over this cycle fails in trial 2 (the wrist, on two
+                          # joint limits at the second clip; docs/assessment.md)
   seed: 0

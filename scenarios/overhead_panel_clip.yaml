@@ -61,6 +61,6 @@ factors:
   precision: true
   fraction_of_cycle: 0.35
 simulation:
-  learning_iterations: 1    # learning over a whole work cycle is not yet stable past
-                          # trial 2 (docs/assessment.md); trial 1 is assessed
+  learning_iterations: 5    # trial 5 is assessed; learning over this cycle is stable for the
+                          # p50 woman and men here, not yet for every body (docs/assessment.md)
   seed: 0
