@@ -223,6 +223,11 @@ def test_joint_limit_accelerations_stop_joints_before_their_limits():
     assert lo[1] == pytest.approx(min(2 * (lower[1] - q[1] - v[1] * t) / t**2,
                                       MAX_LIMIT_BRAKING))
     assert hi[2] == -MAX_LIMIT_BRAKING and lo[2] <= hi[2]
+    # Per-joint caps: the same joints with 200 rad/s^2 allowed on the third.
+    lo2, hi2 = joint_limit_accelerations(q, v, lower, upper, horizon_s=0.05,
+                                         max_braking=np.array([20.0, 20.0, 200.0]))
+    assert hi2[2] == pytest.approx(2 * (upper[2] - q[2] - v[2] * t) / t**2) and hi2[2] < -20.0
+    np.testing.assert_array_equal(lo2[:2], lo[:2])
     # A joint past its limit gets a consistent (non-crossed) interval.
     lo, hi = joint_limit_accelerations(np.array([1.2]), np.array([1.0]), np.array([-1.0]),
                                        np.array([1.0]))
@@ -246,3 +251,13 @@ def test_expected_hand_wrench_enters_the_feedforward_dynamics(ctrl):
     a_com = state.com_jacobian @ sol.qdd + state.com_drift
     total = sol.forces_n.reshape(-1, 3).sum(axis=0)
     assert total[2] == pytest.approx(state.mass_kg * (9.81 + a_com[2]) + 20.0, rel=1e-6)
+
+
+def test_the_arms_may_brake_harder_than_the_contact_carried_joints(ctrl):
+    from dhm.control.feedforward import MAX_ARM_LIMIT_BRAKING, MAX_LIMIT_BRAKING
+
+    names = list(ctrl.model.names)[2:]
+    cap = dict(zip(names, ctrl.limit_braking, strict=True))
+    assert cap["r_wrist_deviation"] == cap["l_shoulder_flexion"] == MAX_ARM_LIMIT_BRAKING
+    assert cap["r_ankle_inversion"] == cap["l_knee_flexion"] == cap["lumbar_flexion"] \
+        == MAX_LIMIT_BRAKING

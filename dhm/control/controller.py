@@ -33,6 +33,8 @@ from dhm.control.feedback import (
     solve_feedback,
 )
 from dhm.control.feedforward import (
+    MAX_ARM_LIMIT_BRAKING,
+    MAX_LIMIT_BRAKING,
     N_ROOT,
     FeedforwardSolution,
     RegularisationWeights,
@@ -225,6 +227,10 @@ class WholeBodyController:
         self.torque_limits_nm = np.array([efforts[n] for n in names[2:]])
         self.joint_limits = (np.asarray(self.model.lowerPositionLimit[7:]),
                              np.asarray(self.model.upperPositionLimit[7:]))
+        arm = ("shoulder", "elbow", "forearm", "wrist")
+        #: Largest braking the joint-limit bounds may demand, per joint [rad/s^2].
+        self.limit_braking = np.array([MAX_ARM_LIMIT_BRAKING if n[2:].startswith(arm)
+                                       else MAX_LIMIT_BRAKING for n in names[2:]])
 
     @property
     def tasks(self) -> tuple[FrameTask | ComTask | PostureTask, ...]:
@@ -261,7 +267,7 @@ class WholeBodyController:
             expected = state.frames[cfg.hand_frame].jacobian.T @ self.expected_hand_wrench
         ff_qp = build_feedforward_qp(state, self.tasks, self.contacts, cfg.friction,
                                      self.torque_limits_nm, cfg.regularisation, j_c, expected,
-                                     self.joint_limits)
+                                     self.joint_limits, self.limit_braking)
         ff = solve_feedforward(ff_qp, cfg.solver)
         t2 = time.perf_counter()
 

@@ -87,13 +87,16 @@ class FeedforwardSolution:
 
 
 #: Horizon over which a joint must be able to stop before its limit [s], and the largest
-#: braking acceleration the limit bounds may demand [rad/s^2].
+#: braking acceleration the limit bounds may demand [rad/s^2] by default (joints the foot
+#: contacts carry) and for the arms (a free chain: nothing else moves them).
 LIMIT_HORIZON_S = 0.05
 MAX_LIMIT_BRAKING = 20.0
+MAX_ARM_LIMIT_BRAKING = 200.0
 
 
 def joint_limit_accelerations(q: FloatArray, v: FloatArray, lower: FloatArray,
-                              upper: FloatArray, horizon_s: float = LIMIT_HORIZON_S
+                              upper: FloatArray, horizon_s: float = LIMIT_HORIZON_S,
+                              max_braking: FloatArray | float = MAX_LIMIT_BRAKING
                               ) -> tuple[FloatArray, FloatArray]:
     """Bounds on joint accelerations that keep ``q + v T + qdd T^2 / 2`` inside the limits.
 
@@ -103,17 +106,22 @@ def joint_limit_accelerations(q: FloatArray, v: FloatArray, lower: FloatArray,
         lower: Lower limits [rad].
         upper: Upper limits [rad].
         horizon_s: T [s].
+        max_braking: Largest braking (or return) acceleration the bounds may demand, per joint
+            or for all [rad/s^2].
 
     Returns:
-        (qdd_min, qdd_max) [rad/s^2]; they never ask for more than MAX_LIMIT_BRAKING of
+        (qdd_min, qdd_max) [rad/s^2]; they never ask for more than ``max_braking`` of
         braking or return.
     """
     t = horizon_s
-    # The bounds may ask a joint to brake (or come back) by at most MAX_LIMIT_BRAKING: a joint
-    # that other constraints carry past its limit (an ankle under a fixed foot while the pelvis
-    # turns) must not make the QP infeasible by demanding thousands of rad/s^2.
-    qdd_max = np.maximum(2.0 * (upper - q - v * t) / t**2, -MAX_LIMIT_BRAKING)
-    qdd_min = np.minimum(2.0 * (lower - q - v * t) / t**2, MAX_LIMIT_BRAKING)
+    # The bounds may ask a joint to brake (or come back) by at most max_braking: a joint that
+    # other constraints carry past its limit (an ankle under a fixed foot while the pelvis
+    # turns) must not make the QP infeasible by demanding thousands of rad/s^2. The arms are
+    # allowed far more: a wrist at 3 rad/s needs 60 rad/s^2 to stop within the horizon, and at
+    # 20 it reached PyBullet's limit at speed and diverged (learning over a cycle, measured).
+    cap = np.asarray(max_braking, dtype=float)
+    qdd_max = np.maximum(2.0 * (upper - q - v * t) / t**2, -cap)
+    qdd_min = np.minimum(2.0 * (lower - q - v * t) / t**2, cap)
     crossed = qdd_min > qdd_max
     mid = 0.5 * (qdd_min + qdd_max)
     return np.where(crossed, mid, qdd_min), np.where(crossed, mid, qdd_max)
@@ -130,7 +138,8 @@ def build_feedforward_qp(state: RobotState, tasks: tuple[Task, ...],
                          weights: RegularisationWeights = RegularisationWeights(),
                          j_c: FloatArray | None = None,
                          expected_generalised_force: FloatArray | None = None,
-                         joint_limits: tuple[FloatArray, FloatArray] | None = None
+                         joint_limits: tuple[FloatArray, FloatArray] | None = None,
+                         limit_braking: FloatArray | float = MAX_LIMIT_BRAKING
                          ) -> FeedforwardQP:
     """Assemble eq. 25-26 at ``state``.
 
@@ -145,6 +154,8 @@ def build_feedforward_qp(state: RobotState, tasks: tuple[Task, ...],
         expected_generalised_force: Generalised force of loads the body expects (an insert's
             weight, a clip's reaction: ``J^T W``, seed 001 eq. 1's ``J_end^T W_end``), nv.
         joint_limits: Lower and upper joint angles (nv - 6) [rad], to bound qdd.
+        limit_braking: Largest braking those bounds may demand, per joint or for all [rad/s^2]
+            (:func:`joint_limit_accelerations`).
     """
     nv = state.nv
     na = nv - N_ROOT
@@ -183,7 +194,8 @@ def build_feedforward_qp(state: RobotState, tasks: tuple[Task, ...],
     big = 1e6
     qdd_lo, qdd_hi = np.full(nv, -big), np.full(nv, big)
     if joint_limits is not None:
-        lo, hi = joint_limit_accelerations(state.q[7:], state.v[N_ROOT:], *joint_limits)
+        lo, hi = joint_limit_accelerations(state.q[7:], state.v[N_ROOT:], *joint_limits,
+                                           max_braking=limit_braking)
         qdd_lo[N_ROOT:], qdd_hi[N_ROOT:] = np.maximum(lo, -big), np.minimum(hi, big)
     lb = np.concatenate([qdd_lo, -torque_limits_nm, np.full(nf, -big)])
     ub = np.concatenate([qdd_hi, torque_limits_nm, np.full(nf, big)])
