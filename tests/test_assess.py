@@ -92,7 +92,8 @@ def _assessment(clip_force_n=20.0, clip_hold_s=0.0):
     path = folder / "scenario.yaml"
     text = text.replace("clip_force_n: 20.0", f"clip_force_n: {clip_force_n}")
     if clip_hold_s:
-        text = text.replace("    mass_kg: 0.02\n", f"    mass_kg: 0.02\n    clip_hold_s: {clip_hold_s}\n")
+        text = text.replace("    mass_kg: 0.02\n",
+                            f"    mass_kg: 0.02\n    clip_hold_s: {clip_hold_s}\n")
         assert text.count("clip_hold_s") == 2
     path.write_text(text)
     return assess_scenario(path, folder / "body", iterations=1)

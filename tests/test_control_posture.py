@@ -231,7 +231,7 @@ def test_loaded_com_polygon_is_the_cop_condition_of_static_equilibrium():
         f = rng.uniform(-60.0, 60.0, 3)
         weight = np.array([0.0, 0.0, -mass * g])
 
-        def moment_xy(r_xy):
+        def moment_xy(r_xy, c=c, p=p, f=f, weight=weight):
             r = np.r_[r_xy, 0.0]
             return (np.cross(c - r, weight) + np.cross(p - r, f))[:2]
 

@@ -240,11 +240,11 @@ def _link_from_segment(seg: Segment, n_chain_links: int,
 
 
 def _chain_mass_kg(seg: Segment, n_chain_links: int) -> float:
-    """Mass of each chain link before ``seg``: the default, halved until ``seg``'s remaining
-    inertia is a rigid body's.
+    """Mass of each chain link before ``seg``, so that what is left of ``seg`` is rigid.
 
-    Taking the default 20 g links out of a small, light foot (a 1.51 m, 47 kg woman) broke the
-    triangle inequality of what was left by 0.4 %, and PyBullet zeroed the foot's inertia.
+    The default, halved until ``seg``'s remaining inertia is a rigid body's. Taking the
+    default 20 g links out of a small, light foot (a 1.51 m, 47 kg woman) broke the triangle
+    inequality of what was left by 0.4 %, and PyBullet zeroed the foot's inertia.
     """
     mass = CHAIN_LINK_MASS_KG
     for _ in range(6):

@@ -514,13 +514,14 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
 
     Solved: both sole frames at their ``start`` pose (hard); CoM x, y inside the support
     polygon shrunk by ``com_margin_m`` (hard) and, with ``hand_force_n``, also the centre of
-    pressure under that force (:func:`loaded_com_polygon`, hard: a push leans into it); palm at the target (soft, weight 1) and, if given,
-    palm orientation (soft, weight 0.1); every joint pulled toward ``start`` (soft, per rad^2:
-    arms 1e-5, trunk and hip flexion 1e-4, trunk side-bending and rotation 3e-4, neck, other
-    hip dofs and feet 1e-3, knees 1e-2, so the arm moves first, then the trunk leans, and the
-    body does not crouch); joint limits, with trunk and hip flexion bounded below at upright
-    (:data:`UPRIGHT_BOUNDED_JOINTS`: a reach leans forward, never back). Solved with damped (Levenberg-Marquardt) steps, then
-    a restoration solve that puts the feet and CoM exactly back on their constraints.
+    pressure under that force (:func:`loaded_com_polygon`, hard: a push leans into it); palm
+    at the target (soft, weight 1) and, if given, palm orientation (soft, weight 0.1); every
+    joint pulled toward ``start`` (soft, per rad^2: arms 1e-5, trunk and hip flexion 1e-4,
+    trunk side-bending and rotation 3e-4, neck, other hip dofs and feet 1e-3, knees 1e-2, so
+    the arm moves first, then the trunk leans, and the body does not crouch); joint limits,
+    with trunk and hip flexion bounded below at upright (:data:`UPRIGHT_BOUNDED_JOINTS`: a
+    reach leans forward, never back). Solved with damped (Levenberg-Marquardt) steps, then a
+    restoration solve that puts the feet and CoM exactly back on their constraints.
 
     Args:
         urdf_path: The body's URDF.

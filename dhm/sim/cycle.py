@@ -1,8 +1,7 @@
 """A simulated work cycle: timing, hand paths, postures, loads and learning trials.
 
-Status: experimental, not yet wired to ``dhm-assess``. A pick-move-position-clip cycle runs
-with learning (tested); a cycle that also returns the hand to rest still fails in the return
-(feedforward QP infeasible about 0.5 s into it) and is being worked on (issue 6).
+``dhm-assess FILE`` runs it (``dhm.assess``). Learning over a whole cycle is stable for some
+cycles and bodies only (docs/assessment.md, known limits).
 
 From a cycle description (operator, workstation, inserts, the working hand's actions) this
 builds the whole movement of one cycle and runs it with the learning controller for the
@@ -15,17 +14,18 @@ configured number of trials; the last trial is the converged behaviour that ergo
   through a via-point lifted above the pick, so that the insert clears the table; the approach to
   the clip comes along the clip direction.
 - Postures: each hand target's whole-body posture from the PlaCo posture solver, starting from
-  the previous one; unreachable targets raise ReachError before any simulation.
+  the previous one, balanced for the coming push at the clip; unreachable targets and pushes
+  no stance can balance raise ReachError before any simulation.
 - Loads: while an insert is carried its weight acts on the hand; while clipping, the clip acts as
-  a spring along the clip direction up to the clipping force. The body anticipates both (the
+  a spring along the clip direction up to the clipping force, held for the insert's
+  ``clip_hold_s`` once seated. The body anticipates both (the
   controller's expected hand wrench), as an operator who knows the part and the clip.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Literal
@@ -43,13 +43,13 @@ from dhm.control.controller import (
     WholeBodyController,
 )
 from dhm.control.learning import LearningGains
-from dhm.control.tasks import Gains
 from dhm.control.posture import (
     RELAXED_ELBOW_FLEXION_RAD,
     PostureSolution,
     reach_posture,
     standing_posture,
 )
+from dhm.control.tasks import Gains
 from dhm.errors import InputError
 from dhm.planning import movement_time, plan_hand_trajectory, reaction_time
 from dhm.sim.runner import MotionPlan, PoseTargets, minimum_jerk_profile
