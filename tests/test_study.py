@@ -134,6 +134,13 @@ def test_impossible_body_fails_alone_and_the_others_succeed(one_worker: Path) ->
         assert r["ocra_right"] > 0 and r["band_right"] in {"green", "yellow", "red"}
         assert r["peak_mvc_percent"] > 0 and r["max_shoulder_elevation_deg"] > 0
         assert 0.0 <= r["shoulder_beyond_80_fraction"] <= 1.0
+        # The pinch grip of the clipping hand holds for most of the cycle; the posture inputs
+        # of the report are what the columns carry.
+        assert 0.3 < r["grip_fraction"] <= 1.0
+        assert 0.0 < r["elbow_beyond_fraction"] <= 1.0 and 0.0 < r["wrist_beyond_fraction"] <= 1.0
+        summary_now = json.loads((one_worker / "bodies" / label / "summary.json").read_text())
+        inputs = summary_now["ocra"]["right"]["multipliers"]["posture"]["inputs"]
+        assert r["grip_fraction"] == inputs["grip"]
         folder = one_worker / "bodies" / label
         for name in ("summary.json", "timeseries.csv", "report.pdf", "recording.rrd"):
             assert (folder / name).stat().st_size > 0

@@ -35,8 +35,14 @@ from dhm.study.sweep import MAX_STUDY_JOBS, SweepPoint, apply_point, sweep_grid
 CSV_COLUMNS: tuple[str, ...] = (
     "label", "sex", "stature_m", "mass_kg", "status", "ocra_right", "band_right", "ocra_left",
     "band_left", "peak_mvc_percent", "peak_mvc_joint", "max_shoulder_elevation_deg",
-    "shoulder_beyond_80_fraction", "error",
+    "shoulder_beyond_80_fraction", "elbow_beyond_fraction", "wrist_beyond_fraction",
+    "grip_fraction", "error",
 )
+
+#: Per joint group, the OCRA posture input (share of the cycle beyond any of its criteria) a
+#: ``<group>_beyond_fraction`` column reports.
+_BEYOND_COLUMNS = {"elbow_beyond_fraction": "elbow", "wrist_beyond_fraction": "wrist",
+                   "grip_fraction": "grip"}
 
 RECORD_FILE = "record.json"
 
@@ -97,7 +103,8 @@ def _base_record(label: str, sex: str, stature_m: float, mass_kg: float,
             "mass_kg": float(mass_kg), **swept, "status": "ok", "ocra_right": None,
             "band_right": None, "ocra_left": None, "band_left": None, "peak_mvc_percent": None,
             "peak_mvc_joint": None, "max_shoulder_elevation_deg": None,
-            "shoulder_beyond_80_fraction": None, "error": None, "wall_time_s": None}
+            "shoulder_beyond_80_fraction": None, **dict.fromkeys(_BEYOND_COLUMNS),
+            "error": None, "wall_time_s": None}
 
 
 def _error_record(base: dict[str, Any], exc: BaseException) -> dict[str, Any]:
@@ -180,6 +187,10 @@ def _assess(scenario: Path, base: dict[str, Any], body_dir: Path, iterations: in
                   for k, v in r.multipliers["posture"].inputs.items()
                   if k.startswith("shoulder:") and "> 80 deg" in k]
         record["shoulder_beyond_80_fraction"] = max(beyond) if beyond else None
+        for column, group in _BEYOND_COLUMNS.items():
+            shares = [float(r.multipliers["posture"].inputs[group]) for r in a.ocra.values()
+                      if group in r.multipliers["posture"].inputs]
+            record[column] = max(shares) if shares else None
         stored = {"scenario_sha256": scenario_sha256, "iterations": iterations,
                   **({} if point is None else {"point": point.as_dict()}),
                   "record": record | {"wall_time_s": time.perf_counter() - t0}}
@@ -208,7 +219,8 @@ def _reusable(body: Body, body_dir: Path, sha: str, iterations: int | None,
     except (OSError, ValueError):
         return None
     record = stored.get("record", {})
-    same = (summary.get("scenario_sha256") == sha and stored.get("scenario_sha256") == sha
+    same = (all(c in record for c in CSV_COLUMNS)  # not a record of an older dhm
+            and summary.get("scenario_sha256") == sha and stored.get("scenario_sha256") == sha
             and stored.get("iterations") == iterations and record.get("status") == "ok"
             and record.get("label") == body.label and record.get("sex") == body.sex
             and record.get("stature_m") == float(body.stature_m)
