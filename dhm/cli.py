@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NoReturn
 
@@ -145,31 +145,30 @@ def _assess(args: argparse.Namespace) -> int:
         print(f"wrote {out}/")
         return 0
     from dhm.assess import assess_scenario
-    from dhm.output import write_files
-    from dhm.report.pdf import write_assessment_pdf
-    from dhm.report.recording import write_recording
-    from dhm.report.summary import summary_text, timeseries_text
-
-    def progress(trial: int, trials: int) -> None:
-        if sys.stderr.isatty() and not args.quiet:
-            bar = "#" * (20 * trial // trials)
-            sys.stderr.write(f"\r{PROG}: learning trial {trial}/{trials} [{bar:<20}]")
-            sys.stderr.write("\n" if trial == trials else "")
-            sys.stderr.flush()
+    from dhm.report.outputs import write_assessment_outputs
 
     with output_folder(out, args.force) as tmp:
         assessment = assess_scenario(path, tmp / "body", iterations=args.iterations,
-                                     progress=progress)
-        write_files(tmp, {"summary.json": summary_text(assessment),
-                          "timeseries.csv": timeseries_text(assessment)})
-        write_assessment_pdf(assessment, tmp / "report.pdf")
-        write_recording(assessment, tmp / "recording.rrd")
+                                     progress=_progress_bar("learning trial", args.quiet))
+        write_assessment_outputs(assessment, tmp)
     limbs = ", ".join(f"{side} OCRA {r.index:.1f} ({r.band})"
                       for side, r in assessment.ocra.items())
     print(f"{path.name}: {limbs}; peak %MVC "
           f"{max(assessment.peak_mvc_percent.values(), default=0.0):.0f}; "
           f"{len(assessment.learning)} trials in {assessment.wall_time_s:.0f} s; wrote {out}/")
     return 0
+
+
+def _progress_bar(what: str, quiet: bool) -> Callable[[int, int], None]:
+    """A one-line bar on stderr, drawn only on a terminal and unless ``quiet``."""
+
+    def progress(done: int, total: int) -> None:
+        if sys.stderr.isatty() and not quiet:
+            sys.stderr.write(f"\r{PROG}: {what} {done}/{total} [{'#' * (20 * done // total):<20}]")
+            sys.stderr.write("\n" if done == total else "")
+            sys.stderr.flush()
+
+    return progress
 
 
 def _study(args: argparse.Namespace) -> int:
@@ -197,12 +196,7 @@ def _study(args: argparse.Namespace) -> int:
         bodies = parse_population(",".join(items))
     out = Path(args.output) if args.output else Path("reports") / f"{path.stem}_study"
 
-    def progress(done: int, total: int) -> None:
-        if sys.stderr.isatty() and not args.quiet:
-            sys.stderr.write(f"\r{PROG}: bodies {done}/{total} [{'#' * (20 * done // total):<20}]")
-            sys.stderr.write("\n" if done == total else "")
-            sys.stderr.flush()
-
+    progress = _progress_bar("bodies", args.quiet)
     if args.scheduler:
         with dask_executor(args.scheduler) as executor:
             result = run_study(path, bodies, out, executor=executor, iterations=args.iterations,

@@ -159,10 +159,9 @@ def _assess(scenario: Path, base: dict[str, Any], body_dir: Path, iterations: in
     from dhm.assess import assess_scenario
     from dhm.body.subject import subject_from_measures
     from dhm.ergonomics import upper_arm_elevation_deg
-    from dhm.output import output_folder, write_files
-    from dhm.report.pdf import peak_load_sample, stick_segments, write_assessment_pdf
-    from dhm.report.recording import write_recording
-    from dhm.report.summary import summary_text, timeseries_text
+    from dhm.output import output_folder
+    from dhm.report.outputs import write_assessment_outputs
+    from dhm.report.pdf import peak_load_sample, stick_segments
 
     subject = subject_from_measures(base["sex"], base["stature_m"], base["mass_kg"])
     subject = type(subject)(subject.sex, subject.stature_m, subject.mass_kg,
@@ -198,12 +197,8 @@ def _assess(scenario: Path, base: dict[str, Any], body_dir: Path, iterations: in
         posture = {"t_s": float(a.time_s[k]), "working_hand": a.working_hand,
                    "hand_m": [float(v) for v in a.hand_m[k]],
                    "segments_m": stick_segments(a, k).tolist()}
-        write_files(tmp, {"summary.json": summary_text(a),
-                          "timeseries.csv": timeseries_text(a),
-                          RECORD_FILE: json.dumps(stored, indent=2) + "\n",
-                          POSTURE_FILE: json.dumps(posture) + "\n"})
-        write_assessment_pdf(a, tmp / "report.pdf")
-        write_recording(a, tmp / "recording.rrd")
+        write_assessment_outputs(a, tmp, {RECORD_FILE: json.dumps(stored, indent=2) + "\n",
+                                          POSTURE_FILE: json.dumps(posture) + "\n"})
     return record
 
 
