@@ -334,3 +334,27 @@ def test_support_polygon_is_the_outer_sole_rectangle(key, kin, skeletons, standi
     assert len(poly) == 4
     assert area == pytest.approx(length * (left[1] - right[1] + width), rel=1e-9)
     np.testing.assert_allclose(support_polygon(sk, q), poly, atol=1e-12)  # model built from sk
+
+
+def test_a_reused_body_keeps_no_state_between_solves(kin, skeletons, urdf_paths, standing):
+    # The loaded body is cached per URDF, and a reach narrows the trunk's limits on it (to
+    # upright for a start leaning forward). A later reach from a start leaning back must not
+    # inherit that: it equals the same reach on a fresh load, bit for bit.
+    from dhm.control import posture
+
+    key = ("male", 95)
+    k, sk, urdf = kin[key], skeletons[key], urdf_paths[key]
+    target = [0.35, -sk.dimensions.shoulder_half_spacing_m, 1.2]
+
+    def start_with_lumbar(angle):
+        q = np.array(standing[key].q)
+        q[k.model.joints[k.model.getJointId("lumbar_flexion")].idx_q] = angle
+        return PostureSolution(q, standing[key].com_m, standing[key].frame_positions_m, 0.0, 0)
+
+    back = start_with_lumbar(-0.1)
+    posture._cached_body.cache_clear()
+    fresh = reach_posture(urdf, sk, target, start=back)
+    reach_posture(urdf, sk, target, start=start_with_lumbar(0.3))
+    reused = reach_posture(urdf, sk, target, start=back)
+    assert posture._cached_body.cache_info().hits >= 2
+    np.testing.assert_array_equal(reused.q, fresh.q)

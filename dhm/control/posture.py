@@ -13,6 +13,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -137,6 +138,12 @@ class _Body:
         self.lower = self.model.lowerPositionLimit.copy()
         self.upper = self.model.upperPositionLimit.copy()
 
+    def reset_limits(self) -> None:
+        """Give PlaCo back the model's limits of the joints a reach narrows."""
+        for j in UPRIGHT_BOUNDED_JOINTS:
+            i = self.idx_q(j)
+            self.robot.set_joint_limits(j, float(self.lower[i]), float(self.upper[i]))
+
     def to_placo(self, q: FloatArray) -> FloatArray:
         out = np.empty(self.model.nq)
         out[self._placo_idx] = q[self._pin_idx]
@@ -170,6 +177,26 @@ class _Body:
         q.setflags(write=False)
         return PostureSolution(q=q, com_m=com, frame_positions_m=frames, residual_m=residual_m,
                                iterations=iterations, solve_time_s=time.perf_counter() - t0)
+
+
+@lru_cache(maxsize=4)
+def _cached_body(urdf_path: Path, mtime_ns: int, size: int) -> _Body:
+    return _Body(urdf_path)
+
+
+def _body(urdf_path: Path) -> _Body:
+    """The loaded body of ``urdf_path``, kept while the file is unchanged.
+
+    Loading the URDF into Pinocchio and PlaCo took 96 ms of a 102 ms reach solve (female p50),
+    and a work cycle solves a dozen postures of one body. Callers set every state they use
+    (the configuration, the joint limits they narrow) before solving.
+    """
+    path = Path(urdf_path).resolve()
+    try:
+        st = path.stat()
+    except OSError as exc:
+        raise BodyModelError(f"{urdf_path}: cannot read the URDF ({exc.strerror})") from None
+    return _cached_body(path, st.st_mtime_ns, st.st_size)
 
 
 def _iterate(solver: placo.KinematicsSolver, robot: placo.RobotWrapper, max_iter: int) -> int:
@@ -380,7 +407,8 @@ def standing_posture(urdf_path: Path, skeleton: Skeleton, *, knee_flexion_rad: f
         BodyModelError: The URDF cannot be loaded.
     """
     t0 = time.perf_counter()
-    body = _Body(urdf_path)
+    body = _body(urdf_path)
+    body.reset_limits()
     knees = ("r_knee_flexion", "l_knee_flexion")
     lo, hi = body.lower[body.idx_q(knees[0])], body.upper[body.idx_q(knees[0])]
     if not lo < knee_flexion_rad < hi:
@@ -561,7 +589,7 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
             raise InputError("target_rotation must be a 3x3 rotation matrix")
     if start is None:
         start = standing_posture(urdf_path, skeleton)
-    body = _Body(urdf_path)
+    body = _body(urdf_path)
     q_start = np.asarray(start.q, dtype=float)
     if q_start.shape != (body.model.nq,):
         raise InputError(f"start.q must have shape ({body.model.nq},), got {q_start.shape}")
@@ -587,7 +615,8 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
     robot = body.robot
     robot.state.q = body.to_placo(q_start)
     for j in UPRIGHT_BOUNDED_JOINTS:
-        lo, hi = robot.get_joint_limits(j)
+        # From the model's limits, not the robot's: a cached body keeps the last narrowing.
+        lo, hi = body.lower[body.idx_q(j)], body.upper[body.idx_q(j)]
         robot.set_joint_limits(j, max(float(lo), min(0.0, float(q_start[body.idx_q(j)]))),
                                float(hi))
     solver = placo.KinematicsSolver(robot)
