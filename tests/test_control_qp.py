@@ -10,6 +10,8 @@ from dhm.control.feedback import (
     build_feedback_qp,
     dynamic_pseudo_inverse,
     feedback_torques,
+    hand_deviation_metric,
+    hand_jacobian,
     initial_hand_damping,
     solve_feedback,
 )
@@ -175,6 +177,69 @@ def test_feedback_qp_balances_the_root_and_tracks_feasible_wrenches(ctrl, moving
     e, h = friction_pyramid(ctrl.config.friction)
     for f in (ff.forces_n + fb.delta_forces_n).reshape(-1, 3):
         assert np.all(e @ f <= h + 1e-8)
+
+
+def _bent_arm_state(ctrl):
+    q = standing("female", 5).q.copy()
+    for joint, angle in (("r_shoulder_flexion", 0.6), ("r_elbow_flexion", 1.2),
+                         ("r_wrist_flexion", 0.3)):  # a well-conditioned arm
+        q[ctrl.model.joints[ctrl.model.getJointId(joint)].idx_q] = angle
+    return ctrl.state(q, np.zeros(45))
+
+
+def _hand_mobility(ctrl, state, frames=("r_palm",)):
+    j = hand_jacobian(state, frames)[:, ctrl.rho_v]
+    m = state.mass_matrix[np.ix_(ctrl.rho_v, ctrl.rho_v)]
+    return j @ np.linalg.solve(m, j.T) + ctrl.config.pinv_damping**2 * np.eye(len(j))
+
+
+def test_hand_deviation_metric_keeps_the_force_rows_weight_and_prices_moments(ctrl):
+    state = _bent_arm_state(ctrl)
+    mobility = _hand_mobility(ctrl, state)
+    metric = hand_deviation_metric(mobility)
+    assert np.trace(metric[:3, :3]) == pytest.approx(3.0)
+    np.testing.assert_allclose(metric, metric.T)
+    assert np.all(np.linalg.eigvalsh(metric) > 0.0)
+    # A moment moves the light hand far more than a force does (kg m^2 against kg).
+    assert np.diag(metric)[3:].min() > 100.0 * np.diag(metric)[:3].max()
+    # Scale-free: the QP does not change when the mobility is scaled.
+    ff = solve_feedforward(build_feedforward_qp(state, ctrl.tasks, ctrl.contacts,
+                                                ctrl.config.friction, ctrl.torque_limits_nm),
+                           "daqp")
+    args = (state, "r_palm", ctrl.contacts, ctrl.config.friction, ff.forces_n,
+            np.array([-100.0, 0.0, 0.0]), np.zeros(6))
+    a = solve_feedback(build_feedback_qp(*args, hand_mobility=mobility), state, "r_palm",
+                       ctrl.contacts, "daqp")
+    b = solve_feedback(build_feedback_qp(*args, hand_mobility=7.0 * mobility), state,
+                       "r_palm", ctrl.contacts, "daqp")
+    np.testing.assert_allclose(a.hand_wrench, b.hand_wrench, atol=1e-6)
+
+
+@pytest.mark.parametrize("com_force_x_n", [-100.0, -300.0])
+def test_mobility_weighting_keeps_an_unbalanced_demand_off_the_wrist(ctrl, com_force_x_n):
+    # A CoM force the feet cannot give with the hand wrench at W^d: the QP must give way
+    # somewhere. With the seed's plain weight it puts a moment of tens of N m on the hand (the
+    # cheapest base moment there is), which the light hand turns into an angular acceleration
+    # of 1e4-1e5 rad/s^2; weighted by mobility it gives way in force, and the hand's angular
+    # acceleration stays a few hundred rad/s^2 at most.
+    state = _bent_arm_state(ctrl)
+    mobility = _hand_mobility(ctrl, state)
+    ff = solve_feedforward(build_feedforward_qp(state, ctrl.tasks, ctrl.contacts,
+                                                ctrl.config.friction, ctrl.torque_limits_nm),
+                           "daqp")
+    j_c = contact_jacobian(state, ctrl.contacts)
+    angular = {}
+    for weighted in (False, True):
+        problem = build_feedback_qp(state, "r_palm", ctrl.contacts, ctrl.config.friction,
+                                    ff.forces_n, np.array([com_force_x_n, 0.0, 0.0]),
+                                    np.zeros(6), hand_mobility=mobility if weighted else None)
+        fb = solve_feedback(problem, state, "r_palm", ctrl.contacts, "daqp")
+        root = (state.com_jacobian.T @ fb.com_force_n + state.frames["r_palm"].jacobian.T
+                @ fb.hand_wrench - j_c.T @ fb.delta_forces_n)[:6]
+        np.testing.assert_allclose(root, 0.0, atol=1e-6)  # eq. 28 holds either way
+        angular[weighted] = float(np.linalg.norm((mobility @ fb.hand_wrench)[3:6]))
+    assert angular[False] > 1e4
+    assert angular[True] < 0.01 * angular[False]
 
 
 def test_initial_hand_damping_is_beta_times_the_arm_operational_inertia(ctrl):

@@ -6,7 +6,12 @@ Every control period :meth:`WholeBodyController.compute` reads the state, solves
 feedforward QP (task accelerations, contacts) and then the feedback QP (virtual wrenches around
 the feedforward contact forces). The learned stiffness, damping and feedforward torque of the
 rho joints (the hand's arm, seed 001 eq. 13-16) live in :class:`LearnedTerms`; they are zero
-until the learning law (the next issue) fills them per trial.
+until the learning law (:mod:`dhm.control.learning`) fills them per trial.
+
+With a second working hand (``ControllerConfig.second_hand_frame``) the end-effector of the
+seed's equations is both palms: each has its own SE(3) task in the feedforward QP, and the
+feedback wrench, pose and twist errors and the hand Jacobian stack both (12 rows), so the
+learned rho-space terms (trunk and both arms) couple the hands through the trunk they share.
 """
 
 from __future__ import annotations
@@ -28,6 +33,7 @@ from dhm.control.feedback import (
     cartesian_impedance,
     desired_hand_wrench,
     dynamic_pseudo_inverse,
+    hand_jacobian,
     initial_hand_damping,
     jacobian_transpose_derivative,
     solve_feedback,
@@ -60,6 +66,17 @@ RIGHT_HAND_CHAIN = ("lumbar_flexion", "lumbar_lateral_bending", "lumbar_rotation
                     "r_wrist_deviation")
 
 
+def hand_chain(side: str) -> tuple[str, ...]:
+    """The rho joints of one hand (``"r"`` or ``"l"``): the trunk and that arm."""
+    return tuple(j if not j.startswith("r_") else f"{side}_{j[2:]}" for j in RIGHT_HAND_CHAIN)
+
+
+def two_hand_chain() -> tuple[str, ...]:
+    """The rho joints of both hands working: the trunk, the right arm, the left arm."""
+    right = hand_chain("r")
+    return right + tuple(j for j in hand_chain("l") if j not in right)
+
+
 @dataclass(frozen=True)
 class TaskWeights:
     """Feedforward task weights (seed 001 §9).
@@ -85,7 +102,8 @@ class ControllerConfig:
 
     Attributes:
         solver: qpsolvers backend for both QPs.
-        hand_frame: End-effector frame.
+        hand_frame: End-effector frame (the working hand's palm).
+        second_hand_frame: The other palm when both hands work, else None.
         torso_frame: Frame whose orientation the torso task holds.
         head_frame: Frame whose orientation the head task holds.
         weights: Feedforward task weights.
@@ -117,6 +135,7 @@ class ControllerConfig:
 
     solver: str = DEFAULT_SOLVER
     hand_frame: str = "r_palm"
+    second_hand_frame: str | None = None
     torso_frame: str = "thorax"
     head_frame: str = "head"
     weights: TaskWeights = TaskWeights()
@@ -134,6 +153,12 @@ class ControllerConfig:
     rho_joints: tuple[str, ...] = RIGHT_HAND_CHAIN
     pinv_damping: float = 0.15
     control_dt_s: float = 0.01
+
+    @property
+    def hand_frames(self) -> tuple[str, ...]:
+        """The working hands' frames, the hand task order (``hand_frame`` first)."""
+        second = () if self.second_hand_frame is None else (self.second_hand_frame,)
+        return (self.hand_frame, *second)
 
 
 @dataclass
@@ -165,9 +190,9 @@ class ControlStep:
         tau_unclipped: eq. 10 before clipping [N m].
         feedforward: Feedforward QP solution.
         feedback: Feedback QP solution.
-        hand_error: Hand pose error delta(H^d, H^r) [m; rad], world axes.
-        hand_twist_error: Hand twist error delta(V^d, V^r) [m/s; rad/s].
-        j_pinv: Dynamic pseudo-inverse of the hand Jacobian in rho-space (n_rho x 6).
+        hand_error: Hand pose error delta(H^d, H^r) [m; rad], world axes (6 per hand).
+        hand_twist_error: Hand twist error delta(V^d, V^r) [m/s; rad/s] (6 per hand).
+        j_pinv: Dynamic pseudo-inverse of the hand Jacobian in rho-space (n_rho x 6 per hand).
         state: The robot state it was computed at.
         timings_s: Wall time of "dynamics", "feedforward_qp", "feedback_qp" [s].
     """
@@ -187,10 +212,11 @@ class ControlStep:
 class WholeBodyController:
     """Feedforward + feedback whole-body controller for a standing body.
 
-    Set references through the task objects (``hand_task.set_reference``,
-    ``com_task.set_reference``, ``posture_task.set_reference``), then call :meth:`compute`.
-    ``learned`` holds the learned terms for the current instant and ``interaction_wrench`` the
-    wrench the environment applies to the hand ([force; moment], world axes, eq. 3 and 38);
+    Set references through the task objects (``hand_task.set_reference``, ``hand_tasks[i]``
+    with two hands, ``com_task.set_reference``, ``posture_task.set_reference``), then call
+    :meth:`compute`. ``learned`` holds the learned terms for the current instant and
+    ``interaction_wrench`` the wrench the environment applies to the hands ([force; moment],
+    world axes, 6 per hand, eq. 3 and 38);
     ``expected_hand_wrench`` is the part of it the body anticipates (a carried insert's weight,
     a clip's reaction), which the feedforward dynamics include.
     """
@@ -204,7 +230,8 @@ class WholeBodyController:
         check_solver(cfg.solver)
         self.data = self.model.createData()
         w = cfg.weights
-        self.hand_task = FrameTask(cfg.hand_frame, w.hand, cfg.hand_gains)
+        self.hand_tasks = tuple(FrameTask(f, w.hand, cfg.hand_gains) for f in cfg.hand_frames)
+        self.hand_task = self.hand_tasks[0]
         self.com_task = ComTask(w.com, cfg.com_gains)
         self.posture_task = PostureTask(w.posture, cfg.posture_gains)
         self.torso_task = FrameTask(cfg.torso_frame, w.torso, cfg.orientation_gains,
@@ -212,13 +239,13 @@ class WholeBodyController:
         self.head_task = FrameTask(cfg.head_frame, w.head, cfg.orientation_gains, "orientation")
         self.contacts = tuple(FootContact(name, corners)
                               for name, corners in self.skeleton.sole_corners_m.items())
-        self.frames = tuple({cfg.hand_frame, cfg.torso_frame, cfg.head_frame,
+        self.frames = tuple({*cfg.hand_frames, cfg.torso_frame, cfg.head_frame,
                              *(c.frame for c in self.contacts)})
         names = list(self.model.names)
         self.rho_v = np.array([self.model.joints[names.index(j)].idx_v for j in cfg.rho_joints])
         self.rho_q = np.array([self.model.joints[names.index(j)].idx_q for j in cfg.rho_joints])
-        self.interaction_wrench = np.zeros(6)
-        self.expected_hand_wrench = np.zeros(6)
+        self.interaction_wrench = np.zeros(6 * len(cfg.hand_frames))
+        self.expected_hand_wrench = np.zeros(6 * len(cfg.hand_frames))
         self._fd_data = self.model.createData()
         #: Scratch Pinocchio data for callers' own kinematics (keeps ``data`` for the QPs).
         self.fd_data = self.model.createData()
@@ -235,7 +262,7 @@ class WholeBodyController:
     @property
     def tasks(self) -> tuple[FrameTask | ComTask | PostureTask, ...]:
         """The feedforward tasks."""
-        return (self.com_task, self.hand_task, self.posture_task, self.torso_task,
+        return (self.com_task, *self.hand_tasks, self.posture_task, self.torso_task,
                 self.head_task)
 
     def state(self, q: FloatArray, v: FloatArray) -> RobotState:
@@ -246,7 +273,8 @@ class WholeBodyController:
         """References that hold the body still at configuration ``q``."""
         state = self.state(q, np.zeros(self.model.nv))
         self.com_task.set_reference(state.com_m)
-        self.hand_task.hold_current(state)
+        for task in self.hand_tasks:
+            task.hold_current(state)
         self.torso_task.hold_current(state)
         self.head_task.hold_current(state)
         self.posture_task.set_reference(q)
@@ -262,9 +290,11 @@ class WholeBodyController:
         state = self.state(q, v)
         j_c = contact_jacobian(state, self.contacts)
         t1 = time.perf_counter()
+        hands = cfg.hand_frames
+        j_end = hand_jacobian(state, hands)
         expected = None
         if np.any(self.expected_hand_wrench):
-            expected = state.frames[cfg.hand_frame].jacobian.T @ self.expected_hand_wrench
+            expected = j_end.T @ self.expected_hand_wrench
         ff_qp = build_feedforward_qp(state, self.tasks, self.contacts, cfg.friction,
                                      self.torque_limits_nm, cfg.regularisation, j_c, expected,
                                      self.joint_limits, self.limit_braking)
@@ -275,32 +305,37 @@ class WholeBodyController:
         com = self.com_task
         f_com_d = (cfg.com_stiffness_per_kg * m * (com.position_m - state.com_m)
                    + cfg.com_damping_per_kg * m * (com.velocity_m_s - state.com_velocity_m_s))
-        hand = self.hand_task
-        pose_error = hand.error(state)
-        twist_error = hand.twist - state.frames[cfg.hand_frame].velocity
-        j_rho = state.frames[cfg.hand_frame].jacobian[:, self.rho_v]
+        pose_error = np.concatenate([t.error(state) for t in self.hand_tasks])
+        twist_error = np.concatenate([t.twist - state.frames[t.frame].velocity
+                                      for t in self.hand_tasks])
+        j_rho = j_end[:, self.rho_v]
         m_rho = state.mass_matrix[np.ix_(self.rho_v, self.rho_v)]
         j_pinv = dynamic_pseudo_inverse(j_rho, m_rho, cfg.pinv_damping)
-        b_ini = initial_hand_damping(state, cfg.hand_frame, self.rho_v,
-                                     cfg.b_rho_ini_per_s * m_rho, cfg.pinv_damping)
-        # eq. 3 / 38, with the geometric stiffness of the interaction wrench.
+        b_ini = initial_hand_damping(state, hands, self.rho_v, cfg.b_rho_ini_per_s * m_rho,
+                                     cfg.pinv_damping)
+        # eq. 3 / 38, with the geometric stiffness of the interaction wrench (per hand: the
+        # derivative of the stacked J^T W is the sum of the hands' terms).
         geometric = None
         if np.any(self.interaction_wrench):
-            geometric = jacobian_transpose_derivative(self.model, self._fd_data, q,
-                                                      cfg.hand_frame, self.rho_q, self.rho_v,
-                                                      self.interaction_wrench)
+            geometric = sum(jacobian_transpose_derivative(self.model, self._fd_data, q, frame,
+                                                          self.rho_q, self.rho_v,
+                                                          self.interaction_wrench[6 * i:6 * i + 6])
+                            for i, frame in enumerate(hands)
+                            if np.any(self.interaction_wrench[6 * i:6 * i + 6]))
         # Rendered with a torque held for one period: kept symmetric, positive and below
         # 1/(4 dt^2) and 1/(2 dt) per unit of the arm's operational inertia.
-        lam = np.linalg.inv(j_rho @ np.linalg.solve(m_rho, j_rho.T)
-                            + cfg.pinv_damping**2 * np.eye(6))
+        mobility = (j_rho @ np.linalg.solve(m_rho, j_rho.T)
+                    + cfg.pinv_damping**2 * np.eye(len(j_rho)))
+        lam = np.linalg.inv(mobility)
         dt = cfg.control_dt_s
         k_l = bounded_impedance(cartesian_impedance(j_pinv, self.learned.stiffness, geometric),
                                 lam, 0.25 / dt**2)
         b_l = bounded_impedance(cartesian_impedance(j_pinv, self.learned.damping), lam, 0.5 / dt)
         w_end_d = desired_hand_wrench(pose_error, twist_error, b_ini, cfg.epsilon_b, k_l, b_l)
-        fb_qp = build_feedback_qp(state, cfg.hand_frame, self.contacts, cfg.friction,
-                                  ff.forces_n, f_com_d, w_end_d, cfg.feedback_weights, j_c)
-        fb = solve_feedback(fb_qp, state, cfg.hand_frame, self.contacts, cfg.solver, j_c)
+        fb_qp = build_feedback_qp(state, hands, self.contacts, cfg.friction,
+                                  ff.forces_n, f_com_d, w_end_d, cfg.feedback_weights, j_c,
+                                  mobility)
+        fb = solve_feedback(fb_qp, state, hands, self.contacts, cfg.solver, j_c)
         t3 = time.perf_counter()
 
         tau = ff.tau + fb.tau

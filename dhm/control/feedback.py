@@ -1,8 +1,12 @@
 """Feedback QP: virtual wrenches on the CoM and the hand (seed 001 §8.2, eq. 27-32).
 
-Decision variables ``x = [F_com (3), W_end (6), delta_f_c (12 per foot)]``; the objective pulls
-them to ``F_com^d`` (a PD on the CoM, eq. 27), ``W_end^d`` (the adaptive PD law, eq. 11) and
-zero. Static equilibrium (eq. 28): joint torques can only produce the actuated rows of the
+Decision variables ``x = [F_com (3), W_end (6 per hand), delta_f_c (12 per foot)]``; the
+objective pulls them to ``F_com^d`` (a PD on the CoM, eq. 27), ``W_end^d`` (the adaptive PD
+law, eq. 11) and zero. With two working hands the end-effector is both palms: ``W_end`` and
+``J_end`` stack the two hands' wrenches and Jacobians (12 rows), the seed's one-hand equations
+unchanged.
+
+Static equilibrium (eq. 28): joint torques can only produce the actuated rows of the
 virtual wrenches' generalised force, so the ground must supply the rest through delta_f_c,
 
     S^T tau_fb + J_c^T delta_f_c = J_com^T F_com + J_end^T W_end      (base rows: no tau),
@@ -19,6 +23,7 @@ signs.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,6 +38,12 @@ from dhm.control.qp import solve
 from dhm.control.state import RobotState
 
 FloatArray = npt.NDArray[np.float64]
+
+
+def hand_jacobian(state: RobotState, hand_frames: str | Sequence[str]) -> FloatArray:
+    """``J_end``: the hand frames' Jacobians stacked (6 rows per hand, LOCAL_WORLD_ALIGNED)."""
+    frames = (hand_frames,) if isinstance(hand_frames, str) else tuple(hand_frames)
+    return np.vstack([state.frames[f].jacobian for f in frames])
 
 
 @dataclass(frozen=True)
@@ -57,7 +68,7 @@ class FeedbackSolution:
     Attributes:
         tau: Feedback joint torques tau_fb (nv - 6) [N m].
         com_force_n: F_com [N], world.
-        hand_wrench: W_end [N; N m], world axes.
+        hand_wrench: W_end [N; N m], world axes (6 per hand, in the controller's hand order).
         delta_forces_n: delta_f_c per corner [N], world.
     """
 
@@ -79,19 +90,19 @@ def dynamic_pseudo_inverse(jacobian: FloatArray, mass_matrix: FloatArray,
     return m_inv_jt @ np.linalg.inv(lam)
 
 
-def initial_hand_damping(state: RobotState, hand_frame: str, rho_v: FloatArray,
+def initial_hand_damping(state: RobotState, hand_frame: str | Sequence[str], rho_v: FloatArray,
                          b_rho_ini: FloatArray, damping: float = 1e-3) -> FloatArray:
-    """``B_end^ini = J^+T B_rho^ini J^+`` (seed 001 eq. 12), 6 x 6.
+    """``B_end^ini = J^+T B_rho^ini J^+`` (seed 001 eq. 12), 6 x 6 per hand.
 
     Args:
         state: Robot state.
-        hand_frame: End-effector frame.
+        hand_frame: End-effector frame, or the working hands' frames.
         rho_v: Velocity indices of the rho joints (the arm).
         b_rho_ini: Passive joint damping of the rho joints, symmetric positive definite
             [N m s/rad].
         damping: Pseudo-inverse damping.
     """
-    j = state.frames[hand_frame].jacobian[:, rho_v]
+    j = hand_jacobian(state, hand_frame)[:, rho_v]
     m = state.mass_matrix[np.ix_(rho_v, rho_v)]
     j_pinv = dynamic_pseudo_inverse(j, m, damping)
     return j_pinv.T @ b_rho_ini @ j_pinv
@@ -168,46 +179,87 @@ def desired_hand_wrench(pose_error: FloatArray, twist_error: FloatArray, b_end_i
     return (k_l + b * b_end_ini) @ pose_error + (b_l + b_end_ini) @ twist_error
 
 
-def build_feedback_qp(state: RobotState, hand_frame: str, contacts: tuple[FootContact, ...],
+def hand_deviation_metric(mobility: FloatArray) -> FloatArray:
+    """The hand wrench deviation metric ``s A`` of :func:`build_feedback_qp`.
+
+    Args:
+        mobility: ``A = J M^-1 J^T`` of the hands (6 per hand, [force; moment] rows),
+            symmetric positive definite.
+
+    Returns:
+        ``A`` scaled so that the mean of its force-row diagonal is 1: force deviations keep
+        the seed's weight on average, moment deviations cost by the hand's far greater
+        rotational mobility.
+    """
+    nw = mobility.shape[0]
+    force_rows = [i for i in range(nw) if i % 6 < 3]
+    scale = len(force_rows) / float(np.trace(mobility[np.ix_(force_rows, force_rows)]))
+    return 0.5 * scale * (mobility + mobility.T)
+
+
+def build_feedback_qp(state: RobotState, hand_frame: str | Sequence[str],
+                      contacts: tuple[FootContact, ...],
                       friction: FrictionModel, feedforward_forces_n: FloatArray,
                       com_force_desired_n: FloatArray, hand_wrench_desired: FloatArray,
                       weights: FeedbackWeights = FeedbackWeights(),
-                      j_c: FloatArray | None = None) -> qpsolvers.Problem:
-    """Assemble eq. 30-31 at ``state`` around the feedforward contact forces."""
+                      j_c: FloatArray | None = None,
+                      hand_mobility: FloatArray | None = None) -> qpsolvers.Problem:
+    """Assemble eq. 30-31 at ``state`` around the feedforward contact forces.
+
+    ``hand_frame`` is the end-effector frame or the working hands' frames (``W_end`` has 6
+    entries per hand).
+
+    With ``hand_mobility`` (the hands' inverse operational-space inertia ``J M^-1 J^T``, 6 per
+    hand), a hand wrench's departure from ``W_end^d`` costs by the hand acceleration it causes,
+    ``w_hand s (W - W^d)^T A (W - W^d)``, scaled by ``s`` so that the force rows keep the
+    seed's weight on average (:func:`hand_deviation_metric`). Where the feet cannot balance
+    every virtual wrench (a foot's centre of pressure at an edge), the seed's plain weight
+    lets the QP balance the base with moments at the hands: the cheapest wrench there, but
+    one that whips the light hand about the wrist (0.9 Nm gave 1100 rad/s^2 in one period, a
+    run-away of the wrist; measured). Weighted by mobility, the balance goes where it moves
+    the body least.
+    """
     j_c = contact_jacobian(state, contacts) if j_c is None else j_c
-    nf = j_c.shape[0]
-    n = 3 + 6 + nf
-    p = np.diag(np.concatenate([np.full(3, 2.0 * weights.com), np.full(6, 2.0 * weights.hand),
-                                np.full(nf, 2.0 * weights.contact_force)]))
+    j_end = hand_jacobian(state, hand_frame)
+    nf, nw = j_c.shape[0], j_end.shape[0]
+    n = 3 + nw + nf
+    hand_metric = (np.eye(nw) if hand_mobility is None
+                   else hand_deviation_metric(np.asarray(hand_mobility, dtype=float)))
+    p = np.zeros((n, n))
+    p[0:3, 0:3] = 2.0 * weights.com * np.eye(3)
+    p[3:3 + nw, 3:3 + nw] = 2.0 * weights.hand * hand_metric
+    p[3 + nw:, 3 + nw:] = 2.0 * weights.contact_force * np.eye(nf)
     c = -np.concatenate([2.0 * weights.com * com_force_desired_n,
-                         2.0 * weights.hand * hand_wrench_desired, np.zeros(nf)])
-    j_end = state.frames[hand_frame].jacobian
+                         2.0 * weights.hand * hand_metric @ hand_wrench_desired, np.zeros(nf)])
     a_eq = np.zeros((N_ROOT, n))
     a_eq[:, 0:3] = state.com_jacobian[:, :N_ROOT].T
-    a_eq[:, 3:9] = j_end[:, :N_ROOT].T
-    a_eq[:, 9:] = -j_c[:, :N_ROOT].T
+    a_eq[:, 3:3 + nw] = j_end[:, :N_ROOT].T
+    a_eq[:, 3 + nw:] = -j_c[:, :N_ROOT].T
     g_f, h_f = stacked_friction(contacts, friction)
     g = np.zeros((g_f.shape[0], n))
-    g[:, 9:] = g_f
+    g[:, 3 + nw:] = g_f
     h = h_f - g_f @ feedforward_forces_n
     return qpsolvers.Problem(P=p, q=c, G=g, h=h, A=a_eq, b=np.zeros(N_ROOT))
 
 
-def feedback_torques(state: RobotState, hand_frame: str, contacts: tuple[FootContact, ...],
+def feedback_torques(state: RobotState, hand_frame: str | Sequence[str],
+                     contacts: tuple[FootContact, ...],
                      com_force_n: FloatArray, hand_wrench: FloatArray,
                      delta_forces_n: FloatArray, j_c: FloatArray | None = None) -> FloatArray:
     """``tau_fb`` of eq. 32 (actuated rows)."""
     j_c = contact_jacobian(state, contacts) if j_c is None else j_c
     generalised = (state.com_jacobian.T @ com_force_n
-                   + state.frames[hand_frame].jacobian.T @ hand_wrench - j_c.T @ delta_forces_n)
+                   + hand_jacobian(state, hand_frame).T @ hand_wrench - j_c.T @ delta_forces_n)
     return generalised[N_ROOT:]
 
 
-def solve_feedback(problem: qpsolvers.Problem, state: RobotState, hand_frame: str,
+def solve_feedback(problem: qpsolvers.Problem, state: RobotState,
+                   hand_frame: str | Sequence[str],
                    contacts: tuple[FootContact, ...], solver: str,
                    j_c: FloatArray | None = None) -> FeedbackSolution:
     """Solve the feedback QP and map its wrenches to tau_fb (eq. 32)."""
     x = solve(problem, solver, "feedback")
-    f_com, w_end, delta = x[0:3], x[3:9], x[9:]
+    nw = 6 * (1 if isinstance(hand_frame, str) else len(hand_frame))
+    f_com, w_end, delta = x[0:3], x[3:3 + nw], x[3 + nw:]
     tau = feedback_torques(state, hand_frame, contacts, f_com, w_end, delta, j_c)
     return FeedbackSolution(tau, f_com, w_end, delta)
