@@ -106,18 +106,23 @@ def assess_scenario(path: Path, work_dir: Path, *, iterations: int | None = None
                             simulated_s=run.simulated_s)
         ocra[side] = assess_limb(motion, sc.cycle.cycle_time_s, shift, factors, strengths)
     series = _posture_series(model, q, t, col)
-    hand_force = run.history.force_profiles_n[-1]
+    hand_force = np.asarray(run.history.force_profiles_n[-1], dtype=float)
+    hands_m, hands_ref_m = trace.array("hands_m"), trace.array("hands_ref_m")
+    two = len(spec.hands) > 1
+    other = {"other_hand": spec.hands[1], "other_hand_m": hands_m[:, 1],
+             "other_hand_ref_m": hands_ref_m[:, 1],
+             "other_hand_force_n": hand_force[:, 1]} if two else {}
     return Assessment(
         scenario_name=sc.name, scenario_file=path.name, scenario_sha256=loaded.sha256,
         dhm_version=__version__, subject=spec.subject, working_hand=spec.hand,
         cycle_time_s=sc.cycle.cycle_time_s, time_s=t, joint_names=names, q_rad=q_rad,
-        base_q=base_q, tau_nm=tau, mvc_percent=mvc, hand_m=trace.array("hand_m"),
-        hand_ref_m=trace.array("hand_ref_m"), hand_force_n=np.asarray(hand_force),
+        base_q=base_q, tau_nm=tau, mvc_percent=mvc, hand_m=hands_m[:, 0],
+        hand_ref_m=hands_ref_m[:, 0], hand_force_n=hand_force[:, 0] if two else hand_force,
         com_m=trace.array("com_m"), ocra=ocra,
         peak_mvc_percent={k: _sustained_peak(v) for k, v in mvc.items()},
         iso11226=iso11226_checks(series),
-        actions=tuple(ActionTiming(spec.hand, s.action.action, s.action.insert, s.start_s,
-                                   s.duration_s, s.how) for s in run.segments),
+        actions=tuple(ActionTiming(spec.hand_of(s.action), s.action.action, s.action.insert,
+                                   s.start_s, s.duration_s, s.how) for s in run.segments),
         learning=tuple(LearningPoint(it.iteration, it.pos_error_m, it.rot_error_rad,
                                      it.stiffness_norm, it.torque_norm)
                        for it in run.history.iterations),
@@ -127,6 +132,7 @@ def assess_scenario(path: Path, work_dir: Path, *, iterations: int | None = None
         sim_time_s=run.simulated_s * len(run.history.iterations),
         wall_time_s=time.perf_counter() - t0,
         sweep_point={k: float(v) for k, v in (overrides or {}).items()},
+        **other,
     )
 
 

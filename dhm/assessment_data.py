@@ -88,7 +88,7 @@ class Assessment:
         scenario_sha256: Its sha256.
         dhm_version: dhm version.
         subject: The operator.
-        working_hand: ``right`` or ``left``.
+        working_hand: ``right`` or ``left`` (with two hands, the one with more actions).
         cycle_time_s: Cycle time [s].
         time_s: Sample times of the assessed trial (n,) [s].
         joint_names: The 39 joint names, in the column order of ``q_rad`` and ``tau_nm``.
@@ -112,6 +112,10 @@ class Assessment:
         wall_time_s: Wall time of the whole assessment [s].
         sweep_point: The sweep parameter values applied to the scenario (names with units,
             ``dhm.study.sweep``), empty for the scenario as written.
+        other_hand: The second working hand of a two-handed cycle, else None.
+        other_hand_m: Its palm position (n, 3) [m], or None.
+        other_hand_ref_m: Its reference (n, 3) [m], or None.
+        other_hand_force_n: Magnitude of the load on it (n,) [N], or None.
     """
 
     scenario_name: str
@@ -143,3 +147,13 @@ class Assessment:
     sim_time_s: float = 0.0
     wall_time_s: float = 0.0
     sweep_point: dict[str, float] = field(default_factory=dict)
+    other_hand: str | None = None
+    other_hand_m: FloatArray | None = None
+    other_hand_ref_m: FloatArray | None = None
+    other_hand_force_n: FloatArray | None = None
+
+    @property
+    def hands(self) -> tuple[str, ...]:
+        """The working hands, ``working_hand`` first."""
+        return (self.working_hand,) if self.other_hand is None else (self.working_hand,
+                                                                     self.other_hand)

@@ -268,7 +268,8 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("--workers", type=int, default=1, help="local worker processes")
     study.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                        help="an existing Dask scheduler (needs pip install dhm[cluster])")
-    study.add_argument("--iterations", type=int, default=1, help="learning trials per body")
+    study.add_argument("--iterations", type=int, default=None,
+                       help="learning trials per body (default: the scenario's)")
     study.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     study.set_defaults(func=_study)
     exp = sub.add_parser("experiment", help="run a learning experiment (seed 001 §9)",

@@ -60,6 +60,5 @@ factors:
   precision: true
   fraction_of_cycle: 0.35
 simulation:
-  learning_iterations: 1    # learning over this cycle fails in trial 2 (the wrist, on two
-                          # joint limits at the second clip; docs/assessment.md)
+  learning_iterations: 5    # trial 5 is assessed
   seed: 0

@@ -13,7 +13,7 @@ from dhm.cli import main
 from dhm.ergonomics import Shift, assess_limb
 
 ROOT = Path(__file__).resolve().parents[1]
-SCENARIOS = ("instrument_panel_clip", "overhead_panel_clip", "low_bin_clip")
+SCENARIOS = ("instrument_panel_clip", "overhead_panel_clip", "low_bin_clip", "two_hand_clip")
 SUMMARY_KEYS = {"dhm_version", "scenario_sha256", "operator", "ocra", "peak_mvc_percent",
                 "iso11226", "sim_time_s", "wall_time_s"}
 
@@ -48,13 +48,45 @@ def test_every_shipped_scenario_yields_all_four_outputs(name, tmp_root):
     assert (out / "report.pdf").read_bytes().startswith(b"%PDF")
     assert b"OCRA right limb" in (out / "report.pdf").read_bytes()
     assert b"OCRA left limb" in (out / "report.pdf").read_bytes()
-    # The left hand has no technical action in the shipped cycles: scored, ATA 0, index 0.
     left = summary["ocra"]["left"]
-    assert left["technical_actions_per_cycle"] == 0.0 and left["index"] == 0.0
-    assert left["rta"] > 0.0 and left["band"] == "green"
+    if summary["operator"]["hands"] == ["right"]:
+        # A limb without technical actions is scored too: ATA 0, index 0.
+        assert left["technical_actions_per_cycle"] == 0.0 and left["index"] == 0.0
+        assert left["rta"] > 0.0 and left["band"] == "green"
+    else:
+        assert summary["operator"]["hands"] == ["right", "left"]
+        assert left["technical_actions_per_cycle"] > 0.0 and left["index"] > 0.0
     assert (out / "recording.rrd").read_bytes()[:4] == b"RRF2"
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
     assert header[0] == "time_s" and "r_shoulder_flexion_deg" in header
+
+
+def test_sharing_the_clips_between_both_hands_halves_the_right_arm_s_actions(tmp_root):
+    # The same two clips and panel as the one-handed scenario, one clip per hand.
+    one = json.loads((_cli_run("instrument_panel_clip", tmp_root)[1] / "summary.json")
+                     .read_text())["ocra"]
+    code, out = _cli_run("two_hand_clip", tmp_root)
+    assert code == 0
+    two = json.loads((out / "summary.json").read_text())["ocra"]
+    assert two["right"]["technical_actions_per_cycle"] == pytest.approx(
+        0.5 * one["right"]["technical_actions_per_cycle"])
+    assert two["left"]["technical_actions_per_cycle"] == two["right"][
+        "technical_actions_per_cycle"]
+    assert two["right"]["index"] < one["right"]["index"]
+    assert one["left"]["index"] == 0.0 < two["left"]["index"]
+    # Each hand's simulated path reaches its own clip on the panel (x = 0.535 m, y -/+ 0.12 m;
+    # the palm stops a finger length short of the clip).
+    rows = (out / "timeseries.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    data = np.array([[float(v) for v in r.split(",")] for r in rows[1:]])
+    col = {name: data[:, header.index(name)] for name in header}
+    for hand, side in (("hand", -1.0), ("other_hand", 1.0)):
+        reach = np.argmax(col[f"{hand}_x_m"])
+        assert 0.40 < col[f"{hand}_x_m"][reach] < 0.53
+        assert side * col[f"{hand}_y_m"][reach] == pytest.approx(0.12, abs=0.03)
+        error = np.hypot.reduce([col[f"{hand}_{a}_m"] - col[f"{hand}_ref_{a}_m"] for a in "xyz"])
+        assert error.max() < 0.02
+    assert col["other_hand_load_n"].max() == pytest.approx(20.0, rel=0.05)  # the left clip
 
 
 def test_raising_the_panel_above_the_head_raises_shoulder_time_beyond_80_and_the_index(tmp_root):

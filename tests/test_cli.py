@@ -165,26 +165,6 @@ def test_main_command_runs_an_arm_study_into_a_fresh_folder(tmp_path, monkeypatc
     assert not (tmp_path / "never").exists() and not list(tmp_path.glob(".never-tmp-*"))
 
 
-def test_main_command_rejects_a_two_handed_cycle_plainly(tmp_path, capsys):
-    import re
-    import shutil
-
-    root = Path(__file__).resolve().parents[1]
-    shutil.copytree(root / "scenarios" / "meshes", tmp_path / "meshes")
-    text = (root / "scenarios" / "instrument_panel_clip.yaml").read_text()
-    steps = ("reach", "grasp", "move", "position", "clip", "release")
-    actions = "".join(f"    - {{hand: {hand}, action: {a}, insert: {clip}}}\n"
-                      for hand, clip in (("right", "clip_a"), ("left", "clip_b"))
-                      for a in steps)
-    actions += "    - {hand: right, action: return}\n    - {hand: left, action: return}\n"
-    both = tmp_path / "both.yaml"
-    both.write_text(re.sub(r"  actions:\n(    - .*\n)+", "  actions:\n" + actions, text))
-    code = main([str(both), "-o", str(tmp_path / "out"), "--quiet"])
-    err = capsys.readouterr().err
-    assert code == 2 and "two-handed cycles are not simulated yet" in err, err
-    assert err.count("\n") == 1 and not (tmp_path / "out").exists()
-
-
 def test_study_command_reports_a_failing_body_and_writes_the_table(tmp_path, capsys):
     root = Path(__file__).resolve().parents[1]
     out = tmp_path / "study"

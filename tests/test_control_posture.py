@@ -287,6 +287,30 @@ def test_reach_with_the_left_hand_mirrors_the_right(kin, skeletons, urdf_paths, 
             assert abs(k.joint(left.q, side_a + dof) - k.joint(right.q, side_b + dof)) < 1e-4
 
 
+def test_a_held_hand_keeps_its_pose_while_the_other_reaches(kin, skeletons, urdf_paths,
+                                                             standing):
+    # The left hand first takes a part on the table's left; then the right one reaches to the
+    # right. Unheld, the trunk's lean and twist carry the left palm away; held, it stays.
+    key = ("female", 5)
+    sk, urdf, k = skeletons[key], urdf_paths[key], kin[key]
+    left = reach_posture(urdf, sk, table_target(sk) * [1.0, -1.0, 1.0], hand="l_palm",
+                         start=standing[key])
+    right_target = table_target(sk) + [0.15, -0.1, 0.0]
+    free = reach_posture(urdf, sk, right_target, start=left)
+    held = reach_posture(urdf, sk, right_target, start=left, hold_hands=("l_palm",))
+    before = k.frame(left.q, "l_palm")
+    for sol in (free, held):
+        assert np.linalg.norm(k.frame(sol.q, "r_palm").translation - right_target) < 0.01
+        k.assert_within_limits(sol.q)
+    moved = {name: np.linalg.norm(k.frame(sol.q, "l_palm").translation - before.translation)
+             for name, sol in (("free", free), ("held", held))}
+    assert moved["free"] > 0.02 and moved["held"] < 2e-3, moved
+    turned = pin.log3(before.rotation.T @ k.frame(held.q, "l_palm").rotation)
+    assert np.degrees(np.linalg.norm(turned)) < 2.0
+    with pytest.raises(InputError, match="hold_hands"):
+        reach_posture(urdf, sk, right_target, start=left, hold_hands=("r_palm",))
+
+
 def test_reach_is_deterministic(skeletons, urdf_paths, standing, reaching):
     key = ("female", 5)
     again = reach_posture(urdf_paths[key], skeletons[key], table_target(skeletons[key]),

@@ -233,3 +233,43 @@ def test_consecutive_plans_hand_orientation_references_meet_when_the_root_moves(
     first.apply(ctrl, 0.5)
     omega_fd = rots[0] @ pin.log3(rots[0].T @ rots[1]) / (2 * eps)
     np.testing.assert_allclose(ctrl.hand_task.twist[3:], omega_fd, atol=1e-5)
+
+
+def test_two_hands_one_reaching_while_the_other_holds_its_place():
+    # The two-hand controller (a second hand task, the learning chain over the trunk and both
+    # arms): the left hand reaches to the table while the right one, already on the table,
+    # keeps its place; both tracked, feet still.
+    from dhm.control.controller import two_hand_chain
+
+    key = ("female", 5)
+    skeleton, urdf = body(*key)
+    right = reach_posture(urdf, skeleton, table_target(*key), start=standing(*key))
+    target = table_target(*key) * [1.0, -1.0, 1.0]
+    goal = reach_posture(urdf, skeleton, target, hand="l_palm", start=right,
+                         hold_hands=("r_palm",))
+    ctrl = controller(*key, second_hand_frame="l_palm", rho_joints=two_hand_chain())
+    assert len(ctrl.hand_tasks) == 2 and len(ctrl.rho_v) == 20
+    ctrl.hold(right.q)
+    s0 = ctrl.state(right.q, np.zeros(45)).frames["l_palm"]
+    s1 = ctrl.state(goal.q, np.zeros(45)).frames["l_palm"]
+    duration = movement_time(float(np.linalg.norm(target - s0.position_m)), INSERT_M,
+                             INSERT_M, INSERT_M, 0.0)
+    path = plan_hand_trajectory([s0.position_m, s1.position_m], [s0.rotation, s1.rotation],
+                                duration)
+    plan = MotionPlan(PoseTargets.of(ctrl, right.q), PoseTargets.of(ctrl, goal.q), path,
+                      START_S, duration, hand_index=1)
+    world = World(WorldConfig())
+    try:
+        world.add_human(urdf, right.q)
+        trace = run(world, ctrl, START_S + duration + HOLD_S, (plan,))
+    finally:
+        world.close()
+    hands, refs = trace.array("hands_m"), trace.array("hands_ref_m")
+    assert hands.shape == (len(trace.time_s), 2, 3)
+    error = np.linalg.norm(hands - refs, axis=2)
+    assert error.max() < 0.01
+    right_palm = hands[:, 0]
+    assert np.linalg.norm(right_palm - right_palm[0], axis=1).max() < 0.005
+    assert np.linalg.norm(hands[-1, 1] - target) < 0.01
+    assert np.linalg.norm(hands[-1, 1] - hands[0, 1]) > 0.3
+    _balanced(trace)

@@ -71,6 +71,43 @@ def test_simulate_cycle_builds_its_controller_with_the_overrides(tmp_path, monke
     assert config.hand_frame == "r_palm"
 
 
+def test_a_two_handed_scenario_builds_a_two_hand_controller(tmp_path, monkeypatch):
+    import dhm.sim.cycle as cycle
+    from dhm.control.controller import two_hand_chain
+
+    seen = {}
+
+    class Stop(Exception):
+        pass
+
+    def capture(model, skeleton, config):
+        seen["config"] = config
+        raise Stop
+
+    spec = cycle_spec_from_scenario(load_scenario(ROOT / "scenarios" / "two_hand_clip.yaml"))
+    assert spec.hand == "right" and spec.hands == ("right", "left")
+    assert [spec.hand_of(a) for a in spec.actions[:4]] == ["right", "right", "left", "left"]
+    monkeypatch.setattr(cycle, "WholeBodyController", capture)
+    with pytest.raises(Stop):
+        cycle.simulate_cycle(spec, tmp_path)
+    config = seen["config"]
+    assert config.hand_frames == ("r_palm", "l_palm")
+    assert config.rho_joints == two_hand_chain() and len(set(config.rho_joints)) == 20
+    # Equal numbers of actions: the working hand is the first to act.
+    text = (ROOT / "scenarios" / "two_hand_clip.yaml").read_text()
+    first = ("    - {hand: right, action: reach, insert: clip_a}\n"
+             "    - {hand: right, action: grasp, insert: clip_a}\n")
+    assert text.count(first) == 1
+    text = text.replace(first, "").replace(
+        "    - {hand: left, action: grasp, insert: clip_b}\n",
+        "    - {hand: left, action: grasp, insert: clip_b}\n" + first)
+    shutil.copytree(ROOT / "scenarios" / "meshes", tmp_path / "scenario" / "meshes")
+    (tmp_path / "scenario" / "left_first.yaml").write_text(text)
+    left_first = cycle_spec_from_scenario(load_scenario(tmp_path / "scenario" /
+                                                        "left_first.yaml"))
+    assert left_first.hand == "left" and left_first.hands == ("left", "right")
+
+
 TABLE = BoxSpec("table", (0.40, 0.0, 0.84), (0.40, 0.80, 0.04))  # top 0.86 m, x 0.2-0.6
 
 

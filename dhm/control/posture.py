@@ -11,7 +11,7 @@ PlaCo.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -502,7 +502,8 @@ def _joint_group(name: str) -> str:
 
 def _reach_merit(body: _Body, hand: str, target: FloatArray, target_rotation: FloatArray | None,
                  q_start: FloatArray, feet: dict[str, pin.SE3],
-                 regions: Sequence[tuple[FloatArray, float]]) -> Callable[[], float]:
+                 regions: Sequence[tuple[FloatArray, float]],
+                 held: Mapping[str, pin.SE3]) -> Callable[[], float]:
     """The reach QP's soft objective at PlaCo's current state, plus the hard constraints' drift.
 
     Evaluated on PlaCo's state (kinematics already updated) so that the step test costs no
@@ -520,6 +521,11 @@ def _reach_merit(body: _Body, hand: str, target: FloatArray, target_rotation: Fl
         if target_rotation is not None:
             err = pin.log3(t_hand[:3, :3].T @ target_rotation)
             cost += _REACH_ORIENTATION_WEIGHT * float(err @ err)
+        for frame, pose in held.items():
+            t_held = robot.get_T_world_frame(frame)
+            err = pin.log3(t_held[:3, :3].T @ pose.rotation)
+            cost += (_REACH_HAND_WEIGHT * float(np.sum((t_held[:3, 3] - pose.translation) ** 2))
+                     + _REACH_ORIENTATION_WEIGHT * float(err @ err))
         for w, idx in groups:
             d = q_now[idx] - q_ref[idx]
             cost += w * float(d @ d)
@@ -537,13 +543,16 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
                   hand: str = "r_palm", start: PostureSolution | None = None,
                   target_rotation: FloatArray | None = None, tolerance_m: float = 0.01,
                   com_margin_m: float = 0.02,
-                  hand_force_n: Sequence[float] | None = None) -> PostureSolution:
+                  hand_force_n: Sequence[float] | None = None,
+                  hold_hands: Sequence[str] = ()) -> PostureSolution:
     """A standing posture with one palm at a target, the feet where ``start`` has them.
 
     Solved: both sole frames at their ``start`` pose (hard); CoM x, y inside the support
     polygon shrunk by ``com_margin_m`` (hard) and, with ``hand_force_n``, also the centre of
     pressure under that force (:func:`loaded_com_polygon`, hard: a push leans into it); palm
-    at the target (soft, weight 1) and, if given, palm orientation (soft, weight 0.1); every
+    at the target (soft, weight 1) and, if given, palm orientation (soft, weight 0.1); the
+    ``hold_hands`` palms at their ``start`` pose (soft, the same weights: a hand holding a part
+    stays where it is while the other reaches); every
     joint pulled toward ``start`` (soft, per rad^2: arms 1e-5, trunk and hip flexion 1e-4,
     trunk side-bending and rotation 3e-4, neck, other hip dofs and feet 1e-3, knees 1e-2, so
     the arm moves first, then the trunk leans, and the body does not crouch); joint limits,
@@ -563,18 +572,23 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
             the centre of pressure under it) to the support polygon's edges [m].
         hand_force_n: (3,) force on the body at the palm target [N] in the world frame, e.g.
             the reaction of a clip being pushed; None: no external force.
+        hold_hands: Other palm frames to keep at their pose in ``start``.
 
     Returns:
         The posture; ``residual_m`` is the palm-to-target distance (Pinocchio).
 
     Raises:
         InputError: Bad hand name, target shape, rotation, tolerance or force.
-        ReachError: After convergence the palm is farther than ``tolerance_m`` from the target.
+        ReachError: After convergence the palm is farther than ``tolerance_m`` from the target,
+            or a held palm has moved farther than that.
         SimulationError: A QP step failed.
     """
     t0 = time.perf_counter()
     if hand not in HAND_FRAMES:
         raise InputError(f"hand must be one of {HAND_FRAMES}, not {hand!r}")
+    for other in hold_hands:
+        if other not in HAND_FRAMES or other == hand:
+            raise InputError(f"hold_hands must be palms other than {hand!r}, got {other!r}")
     target = np.asarray(target_position_m, dtype=float)
     if target.shape != (3,) or not np.all(np.isfinite(target)):
         raise InputError(f"target_position_m must be 3 finite numbers, got {target_position_m!r}")
@@ -595,6 +609,7 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
         raise InputError(f"start.q must have shape ({body.model.nq},), got {q_start.shape}")
     body.placements(q_start)
     feet = {f: body.frame(f).copy() for f in FOOT_FRAMES}
+    held = {f: body.frame(f).copy() for f in hold_hands}
     polygon = support_polygon(skeleton, q_start, body.model)
     regions = [(polygon, com_margin_m)]
     if hand_force_n is not None:
@@ -626,13 +641,18 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
     if target_rotation is not None:
         solver.add_orientation_task(hand, target_rotation).configure(
             "hand_orientation", "soft", _REACH_ORIENTATION_WEIGHT)
+    for frame, pose in held.items():
+        solver.add_position_task(frame, pose.translation).configure(
+            f"held_{frame}", "soft", _REACH_HAND_WEIGHT)
+        solver.add_orientation_task(frame, pose.rotation).configure(
+            f"held_{frame}_orientation", "soft", _REACH_ORIENTATION_WEIGHT)
     for group, weight in _REACH_GROUP_WEIGHTS.items():
         task = solver.add_joints_task()
         task.set_joints({j: float(q_start[body.idx_q(j)]) for j in body.joint_names
                          if _joint_group(j) == group})
         task.configure(f"posture_{group}", "soft", weight)
     damping = solver.add_regularization_task(_LM_DAMPING_START)
-    merit = _reach_merit(body, hand, target, target_rotation, q_start, feet, regions)
+    merit = _reach_merit(body, hand, target, target_rotation, q_start, feet, regions, held)
     iterations = _iterate_damped(solver, robot, damping, merit, _REACH_MAX_ITER)
     # Restoration: the smallest correction that puts the feet and CoM back on their
     # constraints, removing the drift the damped steps may leave (order 1e-6).
@@ -651,6 +671,13 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
             f"{hand} target ({target[0]:.3f}, {target[1]:.3f}, {target[2]:.3f}) m not "
             f"reachable: the palm stays {residual:.3f} m away; move the operator or the target "
             "closer")
+    for frame, pose in held.items():
+        moved = float(np.linalg.norm(body.frame(frame).translation - pose.translation))
+        if moved > tolerance_m:
+            raise ReachError(
+                f"{hand} target ({target[0]:.3f}, {target[1]:.3f}, {target[2]:.3f}) m not "
+                f"reachable while {frame} holds its place: it would move {moved:.3f} m; bring "
+                "the two hands' work closer together")
     for i, (region, need) in enumerate(regions):
         margin = polygon_signed_distance(region, sol.com_m[:2])
         if margin < need - 1e-6:

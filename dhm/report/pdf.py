@@ -120,13 +120,9 @@ def _column(a: Assessment, joint: str) -> FloatArray | None:
     return np.asarray(a.q_rad, dtype=float)[:, a.joint_names.index(joint)]
 
 
-def _prefix(a: Assessment) -> str:
-    return "l_" if a.working_hand == "left" else "r_"
-
-
-def _draw_angles(a: Assessment) -> Callable[[Figure], None]:
+def _draw_angles(a: Assessment, hand: str) -> Callable[[Figure], None]:
     t = np.asarray(a.time_s, dtype=float)
-    prefix = _prefix(a)
+    prefix = "l_" if hand == "left" else "r_"
 
     def draw(fig: Figure) -> None:
         axes = fig.subplots(len(_ANGLE_PANELS), 1, sharex=True)
@@ -218,7 +214,12 @@ def _draw_hand(a: Assessment) -> Callable[[Figure], None]:
             _draw_boxes(ax, a.boxes, (0, j))
             ax.plot(ref[:, 0], ref[:, j], "--", color="tab:gray", linewidth=1.0,
                     label="reference")
-            ax.plot(hand[:, 0], hand[:, j], color="tab:blue", linewidth=1.2, label="hand")
+            ax.plot(hand[:, 0], hand[:, j], color="tab:blue", linewidth=1.2,
+                    label=f"{a.working_hand} hand")
+            if a.other_hand_m is not None:
+                other = np.asarray(a.other_hand_m, dtype=float)
+                ax.plot(other[:, 0], other[:, j], color="tab:green", linewidth=1.2,
+                        label=f"{a.other_hand} hand")
             ax.set_xlabel("x forward [m]", fontsize=8)
             ax.set_ylabel(f"{name} [m]", fontsize=8)
             ax.set_title(f"hand path, x-{name} projection", fontsize=9)
@@ -227,10 +228,15 @@ def _draw_hand(a: Assessment) -> Callable[[Figure], None]:
             ax.grid(True, alpha=0.3)
             ax.legend(fontsize=7)
         ax = fig.add_subplot(grid[1, :])
-        ax.plot(t, force, color="tab:orange", linewidth=1.2)
+        ax.plot(t, force, color="tab:orange", linewidth=1.2, label=f"{a.working_hand} hand")
+        if a.other_hand_force_n is not None:
+            ax.plot(t, np.asarray(a.other_hand_force_n, dtype=float), color="tab:green",
+                    linewidth=1.2, label=f"{a.other_hand} hand")
+            ax.legend(fontsize=7)
         ax.set_xlabel("time [s]", fontsize=8)
         ax.set_ylabel("load [N]", fontsize=8)
-        ax.set_title(f"load on the {a.working_hand} hand", fontsize=9)
+        ax.set_title(f"load on the {' and '.join(a.hands)} hand"
+                     f"{'s' if len(a.hands) > 1 else ''}", fontsize=9)
         ax.tick_params(labelsize=7)
         ax.grid(True, alpha=0.3)
 
@@ -377,7 +383,8 @@ def _operator_section(a: Assessment, st: dict[str, ParagraphStyle]) -> list[Flow
         ["mass", f"{s.mass_kg:.1f} kg"],
         ["BMI", f"{s.bmi_kg_m2:.1f} kg/m2"],
         ["chosen as", _p(s.description, st["cell"])],
-        ["working hand", a.working_hand],
+        ["working hand", a.working_hand if a.other_hand is None
+         else f"{a.working_hand} and {a.other_hand} (two-handed cycle)"],
         ["cycle time", f"{a.cycle_time_s:.2f} s"],
         ["assessed trial", f"{len(a.time_s)} samples"],
     ]
@@ -476,10 +483,11 @@ def _story(a: Assessment) -> list[Flowable]:
     ]
     story += _operator_section(a, st)
     story += _ocra_section(a, st)
-    story += [PageBreak(), _p("Working arm joint angles", st["h1"]),
-              _p(f"Angles of the {a.working_hand} arm over the assessed cycle (anatomical signs, "
-                 "docs/body.md) against the OCRA posture thresholds (dashed).", st["body"]),
-              figure_image(_draw_angles(a), 8.5)]
+    for hand in a.hands:
+        story += [PageBreak(), _p(f"Working arm joint angles: {hand}", st["h1"]),
+                  _p(f"Angles of the {hand} arm over the assessed cycle (anatomical signs, "
+                     "docs/body.md) against the OCRA posture thresholds (dashed).", st["body"]),
+                  figure_image(_draw_angles(a, hand), 8.5)]
     story += [PageBreak(), _p("Effort (%MVC)", st["h1"])]
     if a.peak_mvc_percent:
         story += [_p("Peak %MVC of each joint with strength data over the assessed cycle.",

@@ -85,9 +85,9 @@ def quaternion_from_rpy_deg(rpy_deg: tuple[float, float, float]) -> tuple[float,
 
 
 def torque_joints(assessment: Assessment) -> tuple[str, ...]:
-    """The joints whose torques are plotted: the working arm's, then the back's."""
-    side = "r_" if assessment.working_hand == "right" else "l_"
-    wanted = tuple(side + j for j in ARM_TORQUE_JOINTS) + BACK_TORQUE_JOINTS
+    """The joints whose torques are plotted: the working arms', then the back's."""
+    wanted = tuple(("r_" if hand == "right" else "l_") + j for hand in assessment.hands
+                   for j in ARM_TORQUE_JOINTS) + BACK_TORQUE_JOINTS
     return tuple(j for j in wanted if j in assessment.joint_names)
 
 
@@ -103,6 +103,10 @@ def _check(assessment: Assessment) -> int:
               "base_q": (a.base_q, (n, 7)), "hand_m": (a.hand_m, (n, 3)),
               "hand_ref_m": (a.hand_ref_m, (n, 3)), "hand_force_n": (a.hand_force_n, (n,)),
               "com_m": (a.com_m, (n, 3))}
+    if a.other_hand is not None:
+        shapes.update({"other_hand_m": (a.other_hand_m, (n, 3)),
+                       "other_hand_ref_m": (a.other_hand_ref_m, (n, 3)),
+                       "other_hand_force_n": (a.other_hand_force_n, (n,))})
     shapes.update({f"mvc_percent[{k!r}]": (v, (n,)) for k, v in a.mvc_percent.items()})
     for name, (array, shape) in shapes.items():
         if np.shape(array) != shape:
@@ -201,6 +205,12 @@ def _log_series(rr: Any, rec: Any, a: Assessment, time: Any) -> None:
     for k, axis in enumerate("xyz"):
         scalars(f"plots/com_m/{axis}", com[:, k])
     points("markers/hand", hand, HAND_COLOR)
+    if a.other_hand is not None:
+        other = np.asarray(a.other_hand_m, dtype=np.float64)
+        other_ref = np.asarray(a.other_hand_ref_m, dtype=np.float64)
+        scalars("plots/other_hand_error_m", np.linalg.norm(other - other_ref, axis=1))
+        scalars("plots/other_hand_load_n", np.asarray(a.other_hand_force_n, dtype=np.float64))
+        points("markers/other_hand", other, HAND_COLOR)
     points("markers/hand_ref", hand_ref, HAND_REF_COLOR)
     points("markers/com", com, COM_COLOR)
 

@@ -55,7 +55,8 @@ def summary(a: Assessment) -> dict[str, Any]:
         "scenario_sha256": a.scenario_sha256,
         **point,
         "operator": {"sex": s.sex, "stature_m": s.stature_m, "mass_kg": s.mass_kg,
-                     "description": s.description, "working_hand": a.working_hand},
+                     "description": s.description, "working_hand": a.working_hand,
+                     "hands": list(a.hands)},
         "cycle_time_s": a.cycle_time_s,
         "ocra": {side: _ocra(result) for side, result in a.ocra.items()},
         "peak_mvc_percent": a.peak_mvc_percent,
@@ -76,7 +77,8 @@ def timeseries_text(a: Assessment) -> str:
     """Tidy ``timeseries.csv``: one row per sample.
 
     Columns: time, joint angles [deg], joint torques [N m], %MVC, hand position, its reference
-    and its load, CoM.
+    and its load, CoM; with two working hands, then the other hand's position, reference and
+    load (``other_hand_*``).
     """
     cols = ["time_s"]
     cols += [f"{n}_deg" for n in a.joint_names] + [f"{n}_nm" for n in a.joint_names]
@@ -84,6 +86,13 @@ def timeseries_text(a: Assessment) -> str:
     cols += [f"{n}_mvc_percent" for n in mvc_names]
     cols += ["hand_x_m", "hand_y_m", "hand_z_m", "hand_ref_x_m", "hand_ref_y_m",
              "hand_ref_z_m", "hand_load_n", "com_x_m", "com_y_m", "com_z_m"]
+    # The second hand of a two-handed cycle: position, reference, load per sample.
+    second = None
+    if (a.other_hand_m is not None and a.other_hand_ref_m is not None
+            and a.other_hand_force_n is not None):
+        cols += ["other_hand_x_m", "other_hand_y_m", "other_hand_z_m", "other_hand_ref_x_m",
+                 "other_hand_ref_y_m", "other_hand_ref_z_m", "other_hand_load_n"]
+        second = np.column_stack([a.other_hand_m, a.other_hand_ref_m, a.other_hand_force_n])
     out = io.StringIO()
     w = csv.writer(out, lineterminator="\n")
     w.writerow(cols)
@@ -91,5 +100,7 @@ def timeseries_text(a: Assessment) -> str:
     for k, t in enumerate(a.time_s):
         row = [t, *deg[k], *a.tau_nm[k], *(a.mvc_percent[n][k] for n in mvc_names),
                *a.hand_m[k], *a.hand_ref_m[k], a.hand_force_n[k], *a.com_m[k]]
+        if second is not None:
+            row += list(second[k])
         w.writerow([f"{float(v):.6g}" for v in row])
     return out.getvalue()

@@ -1,11 +1,17 @@
 """A simulated work cycle: timing, hand paths, postures, loads and learning trials.
 
-``dhm-assess FILE`` runs it (``dhm.assess``). Learning over a whole cycle is stable for some
-cycles and bodies only (docs/assessment.md, known limits).
+``dhm-assess FILE`` runs it (``dhm.assess``); docs/assessment.md gives the shipped cycles'
+learning errors and the known limits.
 
-From a cycle description (operator, workstation, inserts, the working hand's actions) this
-builds the whole movement of one cycle and runs it with the learning controller for the
-configured number of trials; the last trial is the converged behaviour that ergonomics reads.
+From a cycle description (operator, workstation, inserts, the hands' actions) this builds
+the whole movement of one cycle and runs it with the learning controller for the configured
+number of trials; the last trial is the converged behaviour that ergonomics reads.
+
+Two-handed cycles run their actions one after the other in the listed order: while one hand
+acts, the other holds its place (and whatever it carries), as when one hand brings a part
+and the other clips it. Every posture is then solved with the other palm held at its pose,
+and the controller tracks both palms (its second hand task and the stacked learning chain,
+``dhm.control.controller``).
 
 - Timing: a Hick-Hyman reaction time (seed 001 eq. 17; n = the number of inserts to choose
   from) before the first action, each hand movement timed by the 3D Fitts law (eq. 21) with the
@@ -38,9 +44,10 @@ from dhm.body import Skeleton, Subject, build_skeleton, write_body_model
 from dhm.body.engines import load_pinocchio
 from dhm.body.segments import PALM_CENTRE_FRACTION
 from dhm.control.controller import (
-    RIGHT_HAND_CHAIN,
     ControllerConfig,
     WholeBodyController,
+    hand_chain,
+    two_hand_chain,
 )
 from dhm.control.learning import LearningGains
 from dhm.control.posture import (
@@ -156,15 +163,17 @@ class InsertSpec:
 
 @dataclass(frozen=True)
 class ActionSpec:
-    """One action of the working hand.
+    """One action of one hand.
 
     Attributes:
         action: What the hand does.
         insert: The insert it acts on (None for return).
+        hand: ``right`` or ``left``; None: the cycle's working hand.
     """
 
     action: str
     insert: str | None = None
+    hand: Literal["right", "left"] | None = None
 
 
 @dataclass(frozen=True)
@@ -173,8 +182,8 @@ class CycleSpec:
 
     Attributes:
         subject: The operator.
-        hand: The working hand.
-        actions: The working hand's actions in order.
+        hand: The working hand (with two hands, the one whose data the report plots first).
+        actions: The hands' actions in order.
         inserts: Inserts by name.
         boxes: Workstation boxes.
         meshes: Workstation meshes.
@@ -195,6 +204,21 @@ class CycleSpec:
     learning_iterations: int = 3
     gains: LearningGains = field(default_factory=LearningGains)
     controller: Mapping[str, float | str] = field(default_factory=dict)
+
+    @property
+    def hands(self) -> tuple[str, ...]:
+        """The hands with actions, the working hand first."""
+        other = "left" if self.hand == "right" else "right"
+        return (self.hand, other) if any(a.hand == other for a in self.actions) else (self.hand,)
+
+    def hand_of(self, action: ActionSpec) -> str:
+        """The hand that does ``action``."""
+        return self.hand if action.hand is None else action.hand
+
+
+def palm_frame(hand: str) -> str:
+    """The palm frame of ``right`` or ``left``."""
+    return "r_palm" if hand == "right" else "l_palm"
 
 
 #: Scenario controller overrides: gains -> ControllerConfig fields, weights -> TaskWeights.
@@ -415,49 +439,54 @@ def simulate_cycle(spec: CycleSpec, work_dir: Path,
     """
     if not spec.actions:
         raise InputError("the cycle has no action for the working hand")
-    side = "r" if spec.hand == "right" else "l"
-    frame = f"{side}_palm"
+    frames = tuple(palm_frame(h) for h in spec.hands)
     skeleton = build_skeleton(spec.subject)
     urdf = write_body_model(skeleton, work_dir).urdf
     # Relaxed arms (elbows slightly flexed): lifting the hand from a straight hanging arm is
     # singular for the controller.
     stand = standing_posture(urdf, skeleton, elbow_flexion_rad=RELAXED_ELBOW_FLEXION_RAD)
-    rho = tuple(j if not j.startswith("r_") else f"{side}_{j[2:]}" for j in RIGHT_HAND_CHAIN)
-    config = configure_controller(ControllerConfig(hand_frame=frame, rho_joints=rho),
+    rho = hand_chain(frames[0][0]) if len(frames) == 1 else two_hand_chain()
+    second = frames[1] if len(frames) > 1 else None
+    config = configure_controller(ControllerConfig(hand_frame=frames[0],
+                                                   second_hand_frame=second, rho_joints=rho),
                                   spec.controller)
     controller = WholeBodyController(load_pinocchio(urdf), skeleton, config)
-    # The idle arm is held firmly: with the posture task's light default weight it swings
-    # forward as the trunk leans and strikes the table (measured).
-    other = "l_" if side == "r" else "r_"
-    names = list(controller.model.names)[2:]
-    controller.posture_task.joint_weights = np.array(
-        [IDLE_ARM_WEIGHT if n.startswith(other) and _is_arm(n) else 1.0 for n in names])
+    if len(frames) == 1:
+        # The idle arm is held firmly: with the posture task's light default weight it swings
+        # forward as the trunk leans and strikes the table (measured). A second working hand
+        # is held by its own hand task instead.
+        other = "l_" if frames[0][0] == "r" else "r_"
+        names = list(controller.model.names)[2:]
+        controller.posture_task.joint_weights = np.array(
+            [IDLE_ARM_WEIGHT if n.startswith(other) and _is_arm(n) else 1.0 for n in names])
     reaction_s = reaction_time(max(1, len(spec.inserts)))
-    segments, plans, weights, clips = _plan(spec, skeleton, urdf, controller, stand, frame,
+    segments, plans, weights, clips = _plan(spec, skeleton, urdf, controller, stand,
                                             reaction_s)
     duration = plans[-1].start_s + plans[-1].duration_s
+    slot = {frame: 6 * i for i, frame in enumerate(frames)}
 
     def schedule(t: float) -> tuple[list, FloatArray]:
         loads: list = []
-        expected = np.zeros(6)
-        for start, end, mass in weights:
+        expected = np.zeros(6 * len(frames))
+        for start, end, mass, frame in weights:
             if start <= t < end:
                 weight = (0.0, 0.0, -mass * GRAVITY_M_S2)
                 loads.append(HandWrench(frame, weight))
-                expected[0:3] += weight
+                expected[slot[frame]:slot[frame] + 3] += weight
         for start, seated, end, clip in clips:
+            at = slot[clip.frame]
             if start <= t < end:
                 # The push builds up while the hand travels to the seat, then is held.
                 loads.append(clip)
                 s, _, _ = minimum_jerk_profile(min(1.0, (t - start) / (seated - start)))
-                expected[0:3] += -clip.f_max * s * clip.direction
+                expected[at:at + 3] += -clip.f_max * s * clip.direction
             elif end <= t < end + RELEASE_S:
                 # The push relaxes over the release: a clip's reaction and the body's
                 # anticipation of it vanishing in one period whip the stretched arm (measured
                 # with a 40 N clip).
                 s, _, _ = minimum_jerk_profile((t - end) / RELEASE_S)
                 loads.append(clip.scaled(1.0 - s))
-                expected[0:3] += -clip.f_max * (1.0 - s) * clip.direction
+                expected[at:at + 3] += -clip.f_max * (1.0 - s) * clip.direction
         return loads, expected
 
     world = World(WorldConfig())
@@ -482,45 +511,57 @@ def simulate_cycle(spec: CycleSpec, work_dir: Path,
 
 
 def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBodyController,
-          stand: PostureSolution, frame: str, reaction_s: float
-          ) -> tuple[list[Segment], list[MotionPlan], list[tuple[float, float, float]],
+          stand: PostureSolution, reaction_s: float
+          ) -> tuple[list[Segment], list[MotionPlan], list[tuple[float, float, float, str]],
                      list[tuple[float, float, float, _Clip]]]:
-    """Durations, postures and motion plans of every action, in order."""
+    """Durations, postures and motion plans of every action, in order.
+
+    Returns the segments, the motion plans, the carried weights (start, end, mass, palm) and
+    the clips (start, seated, released, clip).
+    """
     zero = np.zeros(controller.model.nv)
-    rest = stand.frame_positions_m[frame]
+    frames = controller.config.hand_frames
+    index = {frame: i for i, frame in enumerate(frames)}
+    rest = {frame: np.asarray(stand.frame_positions_m[frame]) for frame in frames}
     posture = stand
-    hand = np.array(rest)
+    at = dict(rest)  # where each palm is
+    resting = dict.fromkeys(frames, True)
     t = reaction_s
     segments: list[Segment] = []
     plans = [MotionPlan(PoseTargets.of(controller, stand.q), PoseTargets.of(controller, stand.q),
                         None, 0.0, max(reaction_s, controller.config.control_dt_s))]
-    weights: list[tuple[float, float, float]] = []
-    clips: list[tuple[float, float, float, _Clip]] = []  # (start, seated, released, clip)
-    carried: tuple[str, float] | None = None  # (insert, grasp time)
+    weights: list[tuple[float, float, float, str]] = []
+    clips: list[tuple[float, float, float, _Clip]] = []
+    carried: dict[str, tuple[str, float]] = {}  # palm -> (insert, grasp time)
 
-    side = frame[0]
     dims = skeleton.dimensions
     fingertip_m = dims.hand_full_m - PALM_CENTRE_FRACTION * dims.hand_m
 
-    def pick_palm(part: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def pick_palm(frame: str, part: FloatArray) -> tuple[FloatArray, FloatArray]:
         # Fingers forward (horizontal, from the resting hand toward the part), palm down, the
         # part held at mid-finger below and ahead of the palm centre.
-        f = _horizontal(part - rest)
+        f = _horizontal(part - rest[frame])
         palm = part - 0.5 * fingertip_m * f + np.array([0.0, 0.0, PALM_ABOVE_PART_M])
-        return palm, hand_rotation(side, f)
+        return palm, hand_rotation(frame[0], f)
 
-    def clip_palm(point: FloatArray, direction: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def clip_palm(frame: str, point: FloatArray, direction: FloatArray
+                  ) -> tuple[FloatArray, FloatArray]:
         # Fingers along the push, the part at the finger tips.
-        return point - fingertip_m * direction, hand_rotation(side, direction)
+        return point - fingertip_m * direction, hand_rotation(frame[0], direction)
 
-    def go(points: list[FloatArray], target_size: float, action: ActionSpec, how: str,
-           rotation: FloatArray | None = None, end: PostureSolution | None = None,
+    def solve(frame: str, target: FloatArray, rotation: FloatArray | None = None,
+              force: FloatArray | None = None) -> PostureSolution:
+        # The other working hand keeps its place (and its part) while this one acts.
+        return reach_posture(urdf, skeleton, target, hand=frame, start=posture,
+                             target_rotation=rotation, hand_force_n=force,
+                             hold_hands=tuple(f for f in frames if f != frame))
+
+    def go(frame: str, points: list[FloatArray], target_size: float, action: ActionSpec,
+           how: str, rotation: FloatArray | None = None, end: PostureSolution | None = None,
            force: FloatArray | None = None) -> None:
-        nonlocal posture, hand, t
+        nonlocal posture, t
         target = points[-1]
-        new = end if end is not None else reach_posture(urdf, skeleton, target, hand=frame,
-                                                        start=posture, target_rotation=rotation,
-                                                        hand_force_n=force)
+        new = end if end is not None else solve(frame, target, rotation, force)
         path = float(sum(np.linalg.norm(b - a) for a, b in zip(points, points[1:],
                                                                 strict=False)))
         duration = movement_time(max(path, 1e-3), target_size, target_size, target_size,
@@ -537,19 +578,22 @@ def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBody
         traj = plan_hand_trajectory(keys, rotations, duration)
         plans.append(MotionPlan(PoseTargets.of(controller, posture.q),
                                 PoseTargets.of(controller, new.q), traj, t, duration,
-                                orientation_from_posture=True))
+                                orientation_from_posture=True, hand_index=index[frame]))
         segments.append(Segment(action, t, duration, tuple(target), how))
-        posture, hand = new, np.asarray(f1.position_m)
+        posture, at[frame] = new, np.asarray(f1.position_m)
         t += duration
 
-    def hold(duration: float, action: ActionSpec, how: str) -> None:
+    def hold(frame: str, duration: float, action: ActionSpec, how: str) -> None:
         nonlocal t
         targets = PoseTargets.of(controller, posture.q)
         plans.append(MotionPlan(targets, targets, None, t, duration))
-        segments.append(Segment(action, t, duration, tuple(hand), how))
+        segments.append(Segment(action, t, duration, tuple(at[frame]), how))
         t += duration
 
     for action in spec.actions:
+        frame = palm_frame(spec.hand_of(action))
+        side = frame[0]
+        hand = at[frame]
         insert = spec.inserts.get(action.insert) if action.insert else None
         if action.action not in ACTIONS:
             raise InputError(f"unknown action {action.action!r}; expected one of "
@@ -557,35 +601,37 @@ def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBody
         if action.action != "return" and insert is None:
             raise InputError(f"action {action.action} needs one of the inserts "
                              f"{', '.join(sorted(spec.inserts))}, got {action.insert!r}")
+        resting[frame] = action.action == "return"
         if action.action == "reach":
             assert insert is not None
-            pick, rot = pick_palm(np.asarray(insert.pick_position_m))
+            pick, rot = pick_palm(frame, np.asarray(insert.pick_position_m))
             # The last few centimetres straight down onto the part, as a person places the
             # hand: a diagonal descent ends with the heel of the hand low over the table edge.
             above = pick + [0.0, 0.0, APPROACH_M]
-            go([hand, *clearing_path(hand, above, spec.boxes), above, pick], insert.size_m,
-               action, f"3D Fitts law over the path, target {insert.size_m * 100:.1f} cm", rot)
+            go(frame, [hand, *clearing_path(hand, above, spec.boxes), above, pick],
+               insert.size_m, action,
+               f"3D Fitts law over the path, target {insert.size_m * 100:.1f} cm", rot)
         elif action.action == "grasp":
             assert insert is not None
-            hold(GRASP_S, action, "fixed grasp time (assumption)")
-            carried = (insert.name, t)
+            hold(frame, GRASP_S, action, "fixed grasp time (assumption)")
+            carried[frame] = (insert.name, t)
         elif action.action == "move":
             assert insert is not None
             direction = np.asarray(insert.clip_direction) / np.linalg.norm(insert.clip_direction)
             lift = hand + [0.0, 0.0, LIFT_M]
-            approach, rot = clip_palm(np.asarray(insert.clip_position_m) - APPROACH_M * direction,
-                                      direction)
-            go([hand, lift, *clearing_path(lift, approach, spec.boxes), approach],
+            approach, rot = clip_palm(frame, np.asarray(insert.clip_position_m)
+                                      - APPROACH_M * direction, direction)
+            go(frame, [hand, lift, *clearing_path(lift, approach, spec.boxes), approach],
                insert.size_m, action,
                f"3D Fitts law over the path, lifted {LIFT_M * 100:.0f} cm off the pick", rot)
         elif action.action == "position":
             assert insert is not None
             direction = np.asarray(insert.clip_direction) / np.linalg.norm(insert.clip_direction)
-            seat, rot = clip_palm(np.asarray(insert.clip_position_m), direction)
+            seat, rot = clip_palm(frame, np.asarray(insert.clip_position_m), direction)
             # Balanced for the coming push already (an anticipatory postural adjustment):
             # shifting the CoM within the short push itself tips the body onto its heels
             # (a QP failed mid-push in the low-bin cycle, measured).
-            go([hand, seat], POSITION_TARGET_M, action,
+            go(frame, [hand, seat], POSITION_TARGET_M, action,
                f"3D Fitts law, target {POSITION_TARGET_M * 100:.0f} cm (clip tolerance)", rot,
                force=-insert.clip_force_n * direction)
         elif action.action == "clip":
@@ -598,21 +644,20 @@ def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBody
             # Posed for the full push: the centre of pressure under the clip's reaction stays
             # inside the feet, so the body leans into the push (a 40 N clip at 1.15 m moves it
             # 7 cm toward the heels, past them from an upright stance: infeasible QP, measured).
-            new = reach_posture(urdf, skeleton, target, hand=frame, start=posture,
-                                target_rotation=hand_rotation(side, direction),
-                                hand_force_n=-insert.clip_force_n * direction)
+            new = solve(frame, target, hand_rotation(side, direction),
+                        -insert.clip_force_n * direction)
             f0 = controller.state(posture.q, zero).frames[frame]
             f1 = controller.state(new.q, zero).frames[frame]
             traj = plan_hand_trajectory([f0.position_m, f1.position_m],
                                         [f0.rotation, f1.rotation], CLIP_S)
             plans.append(MotionPlan(PoseTargets.of(controller, posture.q),
                                     PoseTargets.of(controller, new.q), traj, t, CLIP_S,
-                                    orientation_from_posture=True))
+                                    orientation_from_posture=True, hand_index=index[frame]))
             how = f"fixed push time (assumption), {insert.clip_force_n:g} N"
             if insert.clip_hold_s > 0.0:
                 how += f", then held {insert.clip_hold_s:g} s"
             segments.append(Segment(action, t, CLIP_S + insert.clip_hold_s, tuple(target), how))
-            posture, hand = new, np.asarray(f1.position_m)
+            posture, at[frame] = new, np.asarray(f1.position_m)
             t += CLIP_S
             if insert.clip_hold_s > 0.0:
                 targets = PoseTargets.of(controller, posture.q)
@@ -625,19 +670,20 @@ def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBody
             clips.append((start, t, t + insert.clip_hold_s, _Clip(frame, seated)))
             t += insert.clip_hold_s
         elif action.action == "release":
-            if carried is not None:
-                mass = spec.inserts[carried[0]].mass_kg
-                weights.append((carried[1], t, mass))
-                carried = None
-            hold(RELEASE_S, action, "fixed release time (assumption)")
+            if frame in carried:
+                name, grasped_s = carried.pop(frame)
+                weights.append((grasped_s, t, spec.inserts[name].mass_kg, frame))
+            hold(frame, RELEASE_S, action, "fixed release time (assumption)")
         else:  # return
-            # Back to the standing posture itself: a posture solved from the last one would keep
-            # that arm's rotation and end near the straight, singular arm (measured).
-            go([hand, *clearing_path(hand, rest, spec.boxes), rest], REST_TARGET_M, action,
-               f"3D Fitts law over the path, rest zone {REST_TARGET_M * 100:.0f} cm",
-               end=stand)
-    if carried is not None:
-        weights.append((carried[1], t, spec.inserts[carried[0]].mass_kg))
+            # Back to the standing posture itself when no other hand is at work: a posture
+            # solved from the last one would keep that arm's rotation and end near the
+            # straight, singular arm (measured).
+            end = stand if all(resting.values()) else None
+            go(frame, [hand, *clearing_path(hand, rest[frame], spec.boxes), rest[frame]],
+               REST_TARGET_M, action,
+               f"3D Fitts law over the path, rest zone {REST_TARGET_M * 100:.0f} cm", end=end)
+    for frame, (name, grasped_s) in carried.items():
+        weights.append((grasped_s, t, spec.inserts[name].mass_kg, frame))
     return segments, plans, weights, clips
 
 
@@ -645,16 +691,12 @@ def cycle_spec_from_scenario(loaded: object) -> CycleSpec:
     """The cycle of a loaded workstation scenario (``dhm.scenario.loader.LoadedScenario``).
 
     Positions are turned from the scenario's floor frame into the operator's (feet centre at
-    the origin, x along the heading). One working hand is simulated.
-
-    Raises:
-        InputError: Both hands have actions.
+    the origin, x along the heading). With two hands, the working hand (plotted first in the
+    report) is the one with more actions, the first to act on a tie.
     """
     sc = loaded.scenario  # type: ignore[attr-defined]
-    hands = {a.hand for a in sc.cycle.actions}
-    if len(hands) != 1:
-        raise InputError("two-handed cycles are not simulated yet: give the actions of one hand")
-    (hand,) = hands
+    order = [a.hand for a in sc.cycle.actions]
+    hand = max(dict.fromkeys(order), key=order.count)
     op = sc.operator
     c, s_ = math.cos(math.radians(op.heading_deg)), math.sin(math.radians(op.heading_deg))
     feet = np.array([op.feet_position_m[0], op.feet_position_m[1], 0.0])
@@ -681,7 +723,7 @@ def cycle_spec_from_scenario(loaded: object) -> CycleSpec:
     overrides = {k: v for k, v in sc.simulation.learning.model_dump().items() if v is not None}
     return CycleSpec(
         subject=op.subject(), hand=hand,
-        actions=tuple(ActionSpec(a.action, a.insert) for a in sc.cycle.actions),
+        actions=tuple(ActionSpec(a.action, a.insert, a.hand) for a in sc.cycle.actions),
         inserts=inserts, boxes=boxes, meshes=meshes, cycle_time_s=sc.cycle.cycle_time_s,
         learning_iterations=sc.simulation.learning_iterations,
         gains=LearningGains(**overrides),

@@ -4,6 +4,8 @@ A :class:`MotionPlan` moves every task reference together between a start and an
 (both from the posture solver): the hand follows its minimum-jerk SE(3) path from the planner,
 and the posture, CoM, torso and head references follow the same minimum-jerk time profile
 ``s(t) = 10 tau^3 - 15 tau^4 + 6 tau^5`` (seed 001 §6), so the whole body agrees with the hand.
+With two working hands, a plan moves one of them; the other's reference is its pose in the
+reference posture (solved to hold it), so it stays where it was.
 """
 
 from __future__ import annotations
@@ -79,6 +81,8 @@ class MotionPlan:
             posture (the orientation of the hand at the interpolated joint angles) instead of
             the planner's SO(3) path; always reachable within the joint limits, where a
             geodesic between two hand orientations may not be.
+        hand_index: Which of the controller's hand tasks ``hand`` drives (0: the first); the
+            other hands follow the reference posture.
     """
 
     start: PoseTargets
@@ -87,6 +91,7 @@ class MotionPlan:
     start_s: float
     duration_s: float
     orientation_from_posture: bool = False
+    hand_index: int = 0
 
     def apply(self, controller: WholeBodyController, t_s: float) -> None:
         """Set every task reference of ``controller`` for time ``t_s``."""
@@ -116,26 +121,32 @@ class MotionPlan:
             h = self.hand.sample(tau)
             rotation, twist = h.rotation_matrix(), h.twist()
             acceleration = h.twist_derivative() if 0.0 < tau < d else np.zeros(6)
+            task = controller.hand_tasks[self.hand_index]
             if self.orientation_from_posture:
-                rotation, omega, alpha = _posture_hand_orientation(controller, q_ref, v_ref,
-                                                                   dds * dq)
-                twist = np.concatenate([twist[0:3], omega])
-                acceleration = np.concatenate([acceleration[0:3], alpha])
-            controller.hand_task.set_reference(h.position_m, rotation, twist, acceleration)
+                _, rotation, moving, accelerating = _posture_frame_reference(
+                    controller, task.frame, q_ref, v_ref, dds * dq)
+                twist = np.concatenate([twist[0:3], moving[3:6]])
+                acceleration = np.concatenate([acceleration[0:3], accelerating[3:6]])
+            task.set_reference(h.position_m, rotation, twist, acceleration)
+        for i, task in enumerate(controller.hand_tasks):
+            if i != self.hand_index:
+                task.set_reference(*_posture_frame_reference(controller, task.frame, q_ref,
+                                                             v_ref, dds * dq))
 
 
-def _posture_hand_orientation(controller: WholeBodyController, q: FloatArray, v: FloatArray,
-                              acc: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Hand orientation, angular velocity and (drift-free) acceleration at posture (q, v).
+def _posture_frame_reference(controller: WholeBodyController, frame: str, q: FloatArray,
+                             v: FloatArray, acc: FloatArray
+                             ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """A frame's position, orientation, twist and (drift-free) acceleration at posture (q, v).
 
     ``v`` and ``acc`` are full generalised velocity and acceleration (nv, root included).
     """
     model = controller.model
     data = controller.fd_data
-    fid = model.getFrameId(controller.config.hand_frame)
+    fid = model.getFrameId(frame)
     jac = pin.computeFrameJacobian(model, data, q, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-    rotation = data.oMf[fid].rotation.copy()
-    return rotation, jac[3:6] @ v, jac[3:6] @ acc
+    placement = data.oMf[fid]
+    return placement.translation.copy(), placement.rotation.copy(), jac @ v, jac @ acc
 
 
 @dataclass
@@ -149,6 +160,8 @@ class Trace:
         q: Configuration (Pinocchio layout) per period.
         hand_m: Hand frame position [m].
         hand_ref_m: Hand reference position [m].
+        hands_m: Every working hand's position (hand task order), shape (n, hands, 3) [m].
+        hands_ref_m: Their reference positions [m].
         tau_nm: Joint torques sent [N m].
         normal_force_n: Sum of PyBullet contact normal forces after the period [N].
         max_friction_ratio: Largest tangential/normal force ratio over the loaded sole
@@ -166,6 +179,8 @@ class Trace:
     q: list[FloatArray] = field(default_factory=list)
     hand_m: list[FloatArray] = field(default_factory=list)
     hand_ref_m: list[FloatArray] = field(default_factory=list)
+    hands_m: list[FloatArray] = field(default_factory=list)
+    hands_ref_m: list[FloatArray] = field(default_factory=list)
     tau_nm: list[FloatArray] = field(default_factory=list)
     normal_force_n: list[float] = field(default_factory=list)
     max_friction_ratio: list[float] = field(default_factory=list)
@@ -243,6 +258,9 @@ def run(world: World, controller: WholeBodyController, duration_s: float,
         trace.q.append(st.q)
         trace.hand_m.append(st.frames[hand].position_m)
         trace.hand_ref_m.append(controller.hand_task.position_m.copy())
+        trace.hands_m.append(np.array([st.frames[h.frame].position_m
+                                       for h in controller.hand_tasks]))
+        trace.hands_ref_m.append(np.array([h.position_m for h in controller.hand_tasks]))
         trace.tau_nm.append(step.tau)
         if record_contacts:
             contacts = world.contacts()

@@ -60,8 +60,10 @@ class IterationSummary:
         vel_error_mps: Mean hand linear velocity error [m/s].
         ang_vel_error_rad_s: Mean hand angular velocity error [rad/s].
         final_pos_error_m: Hand position error at the end of the trial [m].
-        interaction_force_n: Mean magnitude of the load's force on the hand [N].
-        final_interaction_force_n: The load's force on the hand at the end of the trial [N].
+        interaction_force_n: Mean magnitude of the load's force on the hand [N] (summed over
+            the working hands).
+        final_interaction_force_n: The load's force on the hand at the end of the trial [N]
+            (summed over the working hands).
         sole_motion_m: Largest sole displacement during the trial [m].
         max_friction_ratio: Largest friction ratio at a loaded foot contact.
         other_contacts: Links other than the feet that touched anything.
@@ -94,7 +96,8 @@ class LearningHistory:
         duration_s: Movement duration D [s].
         iterations: Per-trial summaries.
         profile: The learned profile after the last trial.
-        force_profiles_n: Per trial, the load's force magnitude at each sample [N].
+        force_profiles_n: Per trial, the load's force magnitude at each sample [N], shape
+            (samples,) with one working hand, (samples, hands) with two.
         last_trace: The last trial's full trace (the converged behaviour).
         wall_s: Wall time of the whole run [s].
     """
@@ -147,7 +150,8 @@ def run_trials(world: World, controller: WholeBodyController,
     n = int(round(duration_s / dt))
     n_rho = len(controller.config.rho_joints)
     profile = LearnedProfile.zero(n, n_rho)
-    hand = controller.config.hand_frame
+    hands = controller.config.hand_frames
+    nw = 6 * len(hands)
     history = LearningHistory(controller.config.rho_joints, duration_s)
     t0 = time.perf_counter()
     iteration = 0
@@ -161,11 +165,11 @@ def run_trials(world: World, controller: WholeBodyController,
             # References restart too: a plan that only holds a posture leaves the hand's
             # reference where the previous trial ended it.
             controller.hold(start_q)
-            pose_err = np.zeros((n, 6))
-            twist_err = np.zeros((n, 6))
-            j_pinv = np.zeros((n, n_rho, 6))
+            pose_err = np.zeros((n, nw))
+            twist_err = np.zeros((n, nw))
+            j_pinv = np.zeros((n, n_rho, nw))
             inertia = np.zeros((n, n_rho, n_rho))
-            force = np.zeros(n)
+            force = np.zeros((n, len(hands)))
             current = profile
 
             def before(k: int, t: float, current: LearnedProfile = current,
@@ -176,8 +180,10 @@ def run_trials(world: World, controller: WholeBodyController,
                     loads, expected = schedule(t)
                     world.loads[:] = ([phase.load] if phase.load is not None else []) + loads
                     controller.expected_hand_wrench = expected
-                controller.interaction_wrench = world.interaction_wrench(hand)
-                force[k] = float(np.linalg.norm(controller.interaction_wrench[0:3]))
+                controller.interaction_wrench = np.concatenate([world.interaction_wrench(h)
+                                                                for h in hands])
+                force[k] = np.linalg.norm(controller.interaction_wrench.reshape(-1, 6)[:, 0:3],
+                                          axis=1)
 
             def after(k: int, step: ControlStep, pose_err: FloatArray = pose_err,
                       twist_err: FloatArray = twist_err, j_pinv: FloatArray = j_pinv,
@@ -198,13 +204,13 @@ def run_trials(world: World, controller: WholeBodyController,
             record = TrialRecord(pose_err, twist_err, j_pinv, inertia)
             history.iterations.append(_summary(iteration, phase.name, profile, record, force,
                                                trace))
-            history.force_profiles_n.append(force)
+            history.force_profiles_n.append(force[:, 0] if len(hands) == 1 else force)
             profile = update_profile(profile, record, gains)
             if progress is not None:
                 progress(iteration, sum(p.iterations for p in phases))
     controller.learned = LearnedTerms.zero(n_rho)
-    controller.interaction_wrench = np.zeros(6)
-    controller.expected_hand_wrench = np.zeros(6)
+    controller.interaction_wrench = np.zeros(nw)
+    controller.expected_hand_wrench = np.zeros(nw)
     history.profile = profile
     history.wall_s = time.perf_counter() - t0
     return history
@@ -213,6 +219,9 @@ def run_trials(world: World, controller: WholeBodyController,
 def _summary(iteration: int, phase: str, profile: LearnedProfile, record: TrialRecord,
              force: FloatArray, trace: Trace) -> IterationSummary:
     soles = trace.array("soles_m")
+    # Per hand (6 columns each), then the mean over hands.
+    pose = record.pose_error.reshape(len(record.pose_error), -1, 6)
+    twist = record.twist_error.reshape(len(record.twist_error), -1, 6)
     # The learned terms in use during this trial (before its update), as the seed plots them.
     k_norm = np.linalg.norm(profile.stiffness, axis=(1, 2))
     diag = np.einsum("nii->ni", profile.stiffness).mean(axis=0)
@@ -222,13 +231,13 @@ def _summary(iteration: int, phase: str, profile: LearnedProfile, record: TrialR
         damping_norm=float(np.linalg.norm(profile.damping, axis=(1, 2)).mean()),
         torque_norm=float(np.linalg.norm(profile.torque, axis=1).mean()),
         stiffness_diag=diag,
-        pos_error_m=float(np.linalg.norm(record.pose_error[:, 0:3], axis=1).mean()),
-        rot_error_rad=float(np.linalg.norm(record.pose_error[:, 3:6], axis=1).mean()),
-        vel_error_mps=float(np.linalg.norm(record.twist_error[:, 0:3], axis=1).mean()),
-        ang_vel_error_rad_s=float(np.linalg.norm(record.twist_error[:, 3:6], axis=1).mean()),
-        final_pos_error_m=float(np.linalg.norm(record.pose_error[-1, 0:3])),
-        interaction_force_n=float(force.mean()),
-        final_interaction_force_n=float(force[-1]),
+        pos_error_m=float(np.linalg.norm(pose[:, :, 0:3], axis=2).mean()),
+        rot_error_rad=float(np.linalg.norm(pose[:, :, 3:6], axis=2).mean()),
+        vel_error_mps=float(np.linalg.norm(twist[:, :, 0:3], axis=2).mean()),
+        ang_vel_error_rad_s=float(np.linalg.norm(twist[:, :, 3:6], axis=2).mean()),
+        final_pos_error_m=float(np.linalg.norm(pose[-1, :, 0:3], axis=1).mean()),
+        interaction_force_n=float(force.sum(axis=1).mean()),
+        final_interaction_force_n=float(force[-1].sum()),
         sole_motion_m=float(np.abs(soles - soles[0]).max()),
         max_friction_ratio=float(np.max(trace.max_friction_ratio)),
         other_contacts=tuple(sorted(set(sum(trace.other_contacts, ())))),

@@ -248,7 +248,7 @@ def dask_executor(address: str) -> Iterator[Executor]:
 
 
 def run_study(scenario: Path, bodies: Sequence[Body], out_dir: Path, *, workers: int = 1,
-              executor: Executor | None = None, iterations: int | None = 1,
+              executor: Executor | None = None, iterations: int | None = None,
               progress: Callable[[int, int], None] | None = None,
               sweep: Mapping[str, Sequence[float]] | None = None) -> StudyResult:
     """Assess ``scenario`` for every body and sweep point; write study.csv, .json and .pdf.
