@@ -108,6 +108,8 @@ def assess_scenario(path: Path, work_dir: Path, *, iterations: int | None = None
     series = _posture_series(model, q, t, col)
     hand_force = np.asarray(run.history.force_profiles_n[-1], dtype=float)
     hands_m, hands_ref_m = trace.array("hands_m"), trace.array("hands_ref_m")
+    parts = trace.array("parts_m")
+    inserts_m = {name: parts[:, i] for i, name in enumerate(spec.inserts)}
     two = len(spec.hands) > 1
     other = {"other_hand": spec.hands[1], "other_hand_m": hands_m[:, 1],
              "other_hand_ref_m": hands_ref_m[:, 1],
@@ -132,6 +134,7 @@ def assess_scenario(path: Path, work_dir: Path, *, iterations: int | None = None
         sim_time_s=run.simulated_s * len(run.history.iterations),
         wall_time_s=time.perf_counter() - t0,
         sweep_point={k: float(v) for k, v in (overrides or {}).items()},
+        inserts_m=inserts_m,
         **other,
     )
 

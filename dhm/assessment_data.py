@@ -116,6 +116,8 @@ class Assessment:
         other_hand_m: Its palm position (n, 3) [m], or None.
         other_hand_ref_m: Its reference (n, 3) [m], or None.
         other_hand_force_n: Magnitude of the load on it (n,) [N], or None.
+        inserts_m: Insert name to its centre over the trial (n, 3) [m]: waiting at the pick,
+            carried in the hand, seated at the clip.
     """
 
     scenario_name: str
@@ -151,6 +153,7 @@ class Assessment:
     other_hand_m: FloatArray | None = None
     other_hand_ref_m: FloatArray | None = None
     other_hand_force_n: FloatArray | None = None
+    inserts_m: dict[str, FloatArray] = field(default_factory=dict)
 
     @property
     def hands(self) -> tuple[str, ...]:

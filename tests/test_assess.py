@@ -59,6 +59,16 @@ def test_every_shipped_scenario_yields_all_four_outputs(name, tmp_root):
     assert (out / "recording.rrd").read_bytes()[:4] == b"RRF2"
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
     assert header[0] == "time_s" and "r_shoulder_flexion_deg" in header
+    # Every insert is carried away from where it waited and ends at rest, seated.
+    rows = np.array([[float(v) for v in r.split(",")]
+                     for r in (out / "timeseries.csv").read_text().splitlines()[1:]])
+    names = [n[len("insert_"):-len("_x_m")] for n in header
+             if n.startswith("insert_") and n.endswith("_x_m")]
+    assert len(names) == sum(a["action"] == "reach" for a in summary["actions"]) == 2
+    for name in names:
+        centre = rows[:, [header.index(f"insert_{name}_{a}_m") for a in "xyz"]]
+        assert np.linalg.norm(centre[-1] - centre[0]) > 0.2
+        assert np.abs(centre[-100:] - centre[-1]).max() < 1e-4
 
 
 def test_sharing_the_clips_between_both_hands_halves_the_right_arm_s_actions(tmp_root):
@@ -87,6 +97,13 @@ def test_sharing_the_clips_between_both_hands_halves_the_right_arm_s_actions(tmp
         error = np.hypot.reduce([col[f"{hand}_{a}_m"] - col[f"{hand}_ref_{a}_m"] for a in "xyz"])
         assert error.max() < 0.02
     assert col["other_hand_load_n"].max() == pytest.approx(20.0, rel=0.05)  # the left clip
+    # Each insert, attached to its hand from grasp to release, starts at its pick and ends
+    # seated at its clip (pushed in by the clip's depth, 1 cm, along x).
+    for name, pick, clip in (("clip_a", (0.35, -0.25, 0.875), (0.535, -0.12, 1.08)),
+                             ("clip_b", (0.35, 0.25, 0.875), (0.535, 0.12, 1.15))):
+        centre = np.column_stack([col[f"insert_{name}_{a}_m"] for a in "xyz"])
+        np.testing.assert_allclose(centre[0], pick, atol=1e-6)
+        assert np.linalg.norm(centre[-1] - np.add(clip, (0.01, 0.0, 0.0))) < 0.015
 
 
 def test_raising_the_panel_above_the_head_raises_shoulder_time_beyond_80_and_the_index(tmp_root):

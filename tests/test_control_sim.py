@@ -7,7 +7,7 @@ import pybullet as pb
 import pytest
 
 from dhm.control.posture import reach_posture
-from dhm.errors import ReachError, SimulationError
+from dhm.errors import InputError, ReachError, SimulationError
 from dhm.planning import movement_time, plan_hand_trajectory
 from dhm.sim.runner import MotionPlan, PoseTargets, run
 from dhm.sim.world import HandWrench, VirtualSpring, World, WorldConfig
@@ -273,3 +273,45 @@ def test_two_hands_one_reaching_while_the_other_holds_its_place():
     assert np.linalg.norm(hands[-1, 1] - target) < 0.01
     assert np.linalg.norm(hands[-1, 1] - hands[0, 1]) > 0.3
     _balanced(trace)
+
+
+def test_a_held_part_weighs_on_the_body_and_moves_with_the_hand():
+    # An insert as a rigid part: waiting, it is fixed in the world; held, its weight reaches the
+    # ground through the hand and the body (Newton: the feet carry body + part); seated, it
+    # stays where the hand left it; a new trial puts it back.
+    key = ("female", 5)
+    skeleton, urdf = body(*key)
+    ctrl = controller(*key)
+    world = World(WorldConfig())
+    try:
+        world.add_human(urdf, standing(*key).q)
+        palm = world.frame_position_m("r_palm")
+        start = palm + [0.0, 0.0, -0.14]  # at the finger tips of the hanging hand
+        world.add_part("insert", (0.02, 0.02, 0.02), 0.5, start)
+        weight = ctrl.state(standing(*key).q, np.zeros(45)).mass_kg * 9.81
+        free = run(world, ctrl, 1.0)
+        assert np.mean(free.normal_force_n[50:]) == pytest.approx(weight, rel=0.01)
+        assert not np.any(world.interaction_wrench("r_palm"))
+        world.hold_parts({"insert": "r_palm"})
+        wrench = world.interaction_wrench("r_palm")
+        arm = world.part_position_m("insert") - world.frame_position_m("r_palm")
+        np.testing.assert_allclose(wrench[:3], [0.0, 0.0, -0.5 * 9.81])
+        np.testing.assert_allclose(wrench[3:], np.cross(arm, wrench[:3]), atol=1e-12)
+        ctrl.expected_hand_wrench = wrench  # the body knows what it holds
+        held = run(world, ctrl, 1.0)
+        assert np.mean(held.normal_force_n[50:]) == pytest.approx(weight + 0.5 * 9.81, rel=0.01)
+        parts, hands = held.array("parts_m")[:, 0], held.array("hand_m")
+        offset = np.linalg.norm(parts - hands, axis=1)
+        assert offset.max() - offset.min() < 1e-3 and offset[0] == pytest.approx(0.14, abs=0.01)
+        world.hold_parts({})  # seated where it is
+        ctrl.expected_hand_wrench = np.zeros(6)
+        seated_at = world.part_position_m("insert")
+        seated = run(world, ctrl, 0.5)
+        assert np.abs(seated.array("parts_m")[:, 0] - seated_at).max() < 1e-4
+        assert np.mean(seated.normal_force_n[25:]) == pytest.approx(weight, rel=0.01)
+        world.reset_human(standing(*key).q)
+        np.testing.assert_allclose(world.part_position_m("insert"), start, atol=1e-9)
+        with pytest.raises(InputError, match="no part named 'bolt'"):
+            world.hold_parts({"bolt": "r_palm"})
+    finally:
+        world.close()

@@ -55,6 +55,7 @@ BOX_COLOR = (150, 160, 175, 255)
 MESH_COLOR = (170, 150, 120, 255)
 HAND_COLOR = (220, 40, 40, 255)
 HAND_REF_COLOR = (40, 160, 40, 255)
+INSERT_COLOR = (230, 160, 20, 255)
 COM_COLOR = (40, 80, 220, 255)
 MARKER_RADIUS_M = 0.015
 FLUSH_TIMEOUT_S = 60.0
@@ -107,6 +108,7 @@ def _check(assessment: Assessment) -> int:
         shapes.update({"other_hand_m": (a.other_hand_m, (n, 3)),
                        "other_hand_ref_m": (a.other_hand_ref_m, (n, 3)),
                        "other_hand_force_n": (a.other_hand_force_n, (n,))})
+    shapes.update({f"inserts_m[{k!r}]": (v, (n, 3)) for k, v in a.inserts_m.items()})
     shapes.update({f"mvc_percent[{k!r}]": (v, (n,)) for k, v in a.mvc_percent.items()})
     for name, (array, shape) in shapes.items():
         if np.shape(array) != shape:
@@ -211,6 +213,8 @@ def _log_series(rr: Any, rec: Any, a: Assessment, time: Any) -> None:
         scalars("plots/other_hand_error_m", np.linalg.norm(other - other_ref, axis=1))
         scalars("plots/other_hand_load_n", np.asarray(a.other_hand_force_n, dtype=np.float64))
         points("markers/other_hand", other, HAND_COLOR)
+    for name in sorted(a.inserts_m):
+        points(f"markers/inserts/{_part(rr, name)}", a.inserts_m[name], INSERT_COLOR)
     points("markers/hand_ref", hand_ref, HAND_REF_COLOR)
     points("markers/com", com, COM_COLOR)
 

@@ -78,7 +78,7 @@ def timeseries_text(a: Assessment) -> str:
 
     Columns: time, joint angles [deg], joint torques [N m], %MVC, hand position, its reference
     and its load, CoM; with two working hands, then the other hand's position, reference and
-    load (``other_hand_*``).
+    load (``other_hand_*``); then each insert's centre (``insert_<name>_*``).
     """
     cols = ["time_s"]
     cols += [f"{n}_deg" for n in a.joint_names] + [f"{n}_nm" for n in a.joint_names]
@@ -93,6 +93,8 @@ def timeseries_text(a: Assessment) -> str:
         cols += ["other_hand_x_m", "other_hand_y_m", "other_hand_z_m", "other_hand_ref_x_m",
                  "other_hand_ref_y_m", "other_hand_ref_z_m", "other_hand_load_n"]
         second = np.column_stack([a.other_hand_m, a.other_hand_ref_m, a.other_hand_force_n])
+    inserts = sorted(a.inserts_m)
+    cols += [f"insert_{name}_{axis}_m" for name in inserts for axis in "xyz"]
     out = io.StringIO()
     w = csv.writer(out, lineterminator="\n")
     w.writerow(cols)
@@ -102,5 +104,7 @@ def timeseries_text(a: Assessment) -> str:
                *a.hand_m[k], *a.hand_ref_m[k], a.hand_force_n[k], *a.com_m[k]]
         if second is not None:
             row += list(second[k])
+        for name in inserts:
+            row += list(a.inserts_m[name][k])
         w.writerow([f"{float(v):.6g}" for v in row])
     return out.getvalue()

@@ -22,10 +22,13 @@ and the controller tracks both palms (its second hand task and the stacked learn
 - Postures: each hand target's whole-body posture from the PlaCo posture solver, starting from
   the previous one, balanced for the coming push at the clip; unreachable targets and pushes
   no stance can balance raise ReachError before any simulation.
-- Loads: while an insert is carried its weight acts on the hand; while clipping, the clip acts as
-  a spring along the clip direction up to the clipping force, held for the insert's
-  ``clip_hold_s`` once seated. The body anticipates both (the
-  controller's expected hand wrench), as an operator who knows the part and the clip.
+- Inserts: each is a rigid box in PyBullet (its size and mass), waiting fixed at its pick
+  position; from the grasp to the release it is attached to the hand (seed 001 §10), so its
+  weight and inertia load the hand through the attachment, and then it stays seated where the
+  hand left it. While clipping, the clip acts as a spring along the clip direction up to the
+  clipping force, held for the insert's ``clip_hold_s`` once seated (the part does not collide
+  with the panel: the spring stands for that contact). The body anticipates the part's weight
+  and the clip (the controller's expected hand wrench), as an operator who knows both.
 """
 
 from __future__ import annotations
@@ -60,8 +63,8 @@ from dhm.control.tasks import Gains
 from dhm.errors import InputError
 from dhm.planning import movement_time, plan_hand_trajectory, reaction_time
 from dhm.sim.runner import MotionPlan, PoseTargets, minimum_jerk_profile
-from dhm.sim.trials import LearningHistory, Phase, run_trials
-from dhm.sim.world import HandWrench, World, WorldConfig
+from dhm.sim.trials import LearningHistory, Phase, ScheduledLoads, run_trials
+from dhm.sim.world import World, WorldConfig
 
 FloatArray = npt.NDArray[np.float64]
 GRAVITY_M_S2 = 9.81
@@ -75,8 +78,11 @@ CLIP_S = 0.5
 RELEASE_S = 0.2
 #: Posture weight multiplier of the idle arm's joints.
 IDLE_ARM_WEIGHT = 30.0
-#: Height of the palm centre above a part it picks [m] (the fingers hold it ahead and below).
-PALM_ABOVE_PART_M = 0.05
+#: Pitch of the fingers below the horizontal when they pick a part [deg] (an assumption: a
+#: pinch from above with the finger tips on the part). The part is held at the finger tips, as
+#: it is then pushed: a part held further back in the rigid model hand would put the finger
+#: tips into the panel before the part reaches its clip.
+PICK_FINGER_PITCH_DEG = 45.0
 #: Lift off the pick position, approach distance before the clip, and the clearance the hand
 #: keeps from a box it passes over (the finger tips reach 13-14 cm below the palm centre of a
 #: hanging hand, plus a margin) [m].
@@ -192,6 +198,7 @@ class CycleSpec:
         gains: Learning gains.
         controller: Controller settings replacing the defaults, by the scenario's names
             (``simulation.controller``; see :func:`configure_controller`).
+        panel: Name of the box or mesh the inserts are clipped into, if any.
     """
 
     subject: Subject
@@ -204,6 +211,7 @@ class CycleSpec:
     learning_iterations: int = 3
     gains: LearningGains = field(default_factory=LearningGains)
     controller: Mapping[str, float | str] = field(default_factory=dict)
+    panel: str | None = None
 
     @property
     def hands(self) -> tuple[str, ...]:
@@ -311,15 +319,28 @@ def _fitts_angle_deg(delta: FloatArray) -> float:
     return min(angle, 90.0)
 
 
+@dataclass(frozen=True, eq=False)
 class _Clip:
-    """The clip as a load: a spring along the clip direction, capped at the clip force."""
+    """The clip as a load on the hand: a spring from the seat, capped at the clip force.
 
-    def __init__(self, frame: str, insert: InsertSpec) -> None:
-        self.frame = frame
-        self.point = np.asarray(insert.clip_position_m)
-        self.direction = np.asarray(insert.clip_direction) / np.linalg.norm(insert.clip_direction)
-        self.k = insert.clip_stiffness_n_per_m
-        self.f_max = insert.clip_force_n
+    It acts at the palm, not at the insert held at the finger tips: pushed there, 14 cm ahead
+    of the palm along the fingers, the reaction buckles the model hand about the wrist (the
+    hand turned 25 deg and the insert ended 6 cm below its clip, measured), because the hand's
+    rotational stiffness scales with its tiny inertia where a person stiffens the grip.
+
+    Attributes:
+        frame: The palm frame it acts on.
+        point: Where the palm is when the insert is seated, the spring's rest point [m].
+        direction: Unit push direction.
+        k: Clip stiffness [N/m].
+        f_max: Clip force [N].
+    """
+
+    frame: str
+    point: FloatArray
+    direction: FloatArray
+    k: float
+    f_max: float
 
     def force_n(self, position_m: FloatArray) -> FloatArray:
         depth = float(np.dot(np.asarray(position_m) - self.point, self.direction))
@@ -327,10 +348,7 @@ class _Clip:
 
     def scaled(self, factor: float) -> _Clip:
         """The same clip with its force capped at ``factor`` times the clip force."""
-        out = object.__new__(_Clip)
-        out.frame, out.point, out.direction, out.k = self.frame, self.point, self.direction, self.k
-        out.f_max = factor * self.f_max
-        return out
+        return replace(self, f_max=factor * self.f_max)
 
 
 def _is_arm(joint: str) -> bool:
@@ -460,19 +478,19 @@ def simulate_cycle(spec: CycleSpec, work_dir: Path,
         controller.posture_task.joint_weights = np.array(
             [IDLE_ARM_WEIGHT if n.startswith(other) and _is_arm(n) else 1.0 for n in names])
     reaction_s = reaction_time(max(1, len(spec.inserts)))
-    segments, plans, weights, clips = _plan(spec, skeleton, urdf, controller, stand,
-                                            reaction_s)
+    segments, plans, held, clips = _plan(spec, skeleton, urdf, controller, stand, reaction_s)
     duration = plans[-1].start_s + plans[-1].duration_s
     slot = {frame: 6 * i for i, frame in enumerate(frames)}
 
-    def schedule(t: float) -> tuple[list, FloatArray]:
+    def schedule(t: float) -> ScheduledLoads:
         loads: list = []
         expected = np.zeros(6 * len(frames))
-        for start, end, mass, frame in weights:
+        in_hand: dict[str, str] = {}
+        for start, end, name, frame in held:
             if start <= t < end:
-                weight = (0.0, 0.0, -mass * GRAVITY_M_S2)
-                loads.append(HandWrench(frame, weight))
-                expected[slot[frame]:slot[frame] + 3] += weight
+                # The part's weight loads the hand through its attachment in PyBullet.
+                in_hand[name] = frame
+                expected[slot[frame] + 2] -= spec.inserts[name].mass_kg * GRAVITY_M_S2
         for start, seated, end, clip in clips:
             at = slot[clip.frame]
             if start <= t < end:
@@ -487,16 +505,20 @@ def simulate_cycle(spec: CycleSpec, work_dir: Path,
                 s, _, _ = minimum_jerk_profile((t - end) / RELEASE_S)
                 loads.append(clip.scaled(1.0 - s))
                 expected[at:at + 3] += -clip.f_max * (1.0 - s) * clip.direction
-        return loads, expected
+        return ScheduledLoads(loads, expected, in_hand)
 
     world = World(WorldConfig())
     try:
-        for box in spec.boxes:
-            world.add_box(box.center_m, tuple(0.5 * s for s in box.size_m),
-                          rpy_deg=box.rpy_deg)
+        ids = {box.name: world.add_box(box.center_m, tuple(0.5 * s for s in box.size_m),
+                                       rpy_deg=box.rpy_deg) for box in spec.boxes}
         for mesh in spec.meshes:
-            world.add_mesh(mesh.path, mesh.position_m, rpy_deg=mesh.rpy_deg, scale=mesh.scale)
+            ids[mesh.name] = world.add_mesh(mesh.path, mesh.position_m, rpy_deg=mesh.rpy_deg,
+                                            scale=mesh.scale)
         world.add_human(urdf, stand.q)
+        panel = (ids[spec.panel],) if spec.panel in ids else ()
+        for insert in spec.inserts.values():
+            world.add_part(insert.name, (0.5 * insert.size_m,) * 3, insert.mass_kg,
+                           insert.pick_position_m, ignore=panel)
         controller.hold(stand.q)
         from dhm.sim.runner import run
 
@@ -512,12 +534,12 @@ def simulate_cycle(spec: CycleSpec, work_dir: Path,
 
 def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBodyController,
           stand: PostureSolution, reaction_s: float
-          ) -> tuple[list[Segment], list[MotionPlan], list[tuple[float, float, float, str]],
+          ) -> tuple[list[Segment], list[MotionPlan], list[tuple[float, float, str, str]],
                      list[tuple[float, float, float, _Clip]]]:
     """Durations, postures and motion plans of every action, in order.
 
-    Returns the segments, the motion plans, the carried weights (start, end, mass, palm) and
-    the clips (start, seated, released, clip).
+    Returns the segments, the motion plans, the held inserts (from, to, insert, palm) and the
+    clips (start, seated, released, clip).
     """
     zero = np.zeros(controller.model.nv)
     frames = controller.config.hand_frames
@@ -530,7 +552,7 @@ def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBody
     segments: list[Segment] = []
     plans = [MotionPlan(PoseTargets.of(controller, stand.q), PoseTargets.of(controller, stand.q),
                         None, 0.0, max(reaction_s, controller.config.control_dt_s))]
-    weights: list[tuple[float, float, float, str]] = []
+    held: list[tuple[float, float, str, str]] = []
     clips: list[tuple[float, float, float, _Clip]] = []
     carried: dict[str, tuple[str, float]] = {}  # palm -> (insert, grasp time)
 
@@ -538,16 +560,22 @@ def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBody
     fingertip_m = dims.hand_full_m - PALM_CENTRE_FRACTION * dims.hand_m
 
     def pick_palm(frame: str, part: FloatArray) -> tuple[FloatArray, FloatArray]:
-        # Fingers forward (horizontal, from the resting hand toward the part), palm down, the
-        # part held at mid-finger below and ahead of the palm centre.
-        f = _horizontal(part - rest[frame])
-        palm = part - 0.5 * fingertip_m * f + np.array([0.0, 0.0, PALM_ABOVE_PART_M])
-        return palm, hand_rotation(frame[0], f)
+        # Fingers forward (from the resting hand toward the part) and pitched down, palm down,
+        # the finger tips on the part.
+        pitch = math.radians(PICK_FINGER_PITCH_DEG)
+        f = math.cos(pitch) * _horizontal(part - rest[frame]) + [0.0, 0.0, -math.sin(pitch)]
+        return part - fingertip_m * f, hand_rotation(frame[0], f)
+
+    grips: dict[str, FloatArray] = {}  # palm -> the held part's centre in the palm frame
 
     def clip_palm(frame: str, point: FloatArray, direction: FloatArray
                   ) -> tuple[FloatArray, FloatArray]:
-        # Fingers along the push, the part at the finger tips.
-        return point - fingertip_m * direction, hand_rotation(frame[0], direction)
+        # Fingers along the push, the palm placed so that the part it holds (where the grasp
+        # put it in the hand) is at the point; without a grasp, the finger tips.
+        rotation = hand_rotation(frame[0], direction)
+        if frame not in grips:
+            return point - fingertip_m * direction, rotation
+        return point - rotation @ grips[frame], rotation
 
     def solve(frame: str, target: FloatArray, rotation: FloatArray | None = None,
               force: FloatArray | None = None) -> PostureSolution:
@@ -615,6 +643,9 @@ def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBody
             assert insert is not None
             hold(frame, GRASP_S, action, "fixed grasp time (assumption)")
             carried[frame] = (insert.name, t)
+            palm = controller.state(posture.q, zero).frames[frame]
+            grips[frame] = palm.rotation.T @ (np.asarray(insert.pick_position_m)
+                                              - palm.position_m)
         elif action.action == "move":
             assert insert is not None
             direction = np.asarray(insert.clip_direction) / np.linalg.norm(insert.clip_direction)
@@ -662,17 +693,16 @@ def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBody
             if insert.clip_hold_s > 0.0:
                 targets = PoseTargets.of(controller, posture.q)
                 plans.append(MotionPlan(targets, targets, None, t, insert.clip_hold_s))
-            # The clip seats when the palm (the frame the loads act at) passes its seat point.
-            seated = InsertSpec(insert.name, insert.pick_position_m,
-                                tuple(float(x) for x in hand_before), insert.clip_direction,
-                                insert.clip_force_n, insert.clip_stiffness_n_per_m,
-                                insert.size_m, insert.mass_kg)
-            clips.append((start, t, t + insert.clip_hold_s, _Clip(frame, seated)))
+            # The clip pushes back once the palm passes where the positioning left it (the
+            # insert is then at its clip).
+            clips.append((start, t, t + insert.clip_hold_s,
+                          _Clip(frame, hand_before, direction,
+                                insert.clip_stiffness_n_per_m, insert.clip_force_n)))
             t += insert.clip_hold_s
         elif action.action == "release":
             if frame in carried:
                 name, grasped_s = carried.pop(frame)
-                weights.append((grasped_s, t, spec.inserts[name].mass_kg, frame))
+                held.append((grasped_s, t, name, frame))
             hold(frame, RELEASE_S, action, "fixed release time (assumption)")
         else:  # return
             # Back to the standing posture itself when no other hand is at work: a posture
@@ -683,8 +713,8 @@ def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBody
                REST_TARGET_M, action,
                f"3D Fitts law over the path, rest zone {REST_TARGET_M * 100:.0f} cm", end=end)
     for frame, (name, grasped_s) in carried.items():
-        weights.append((grasped_s, t, spec.inserts[name].mass_kg, frame))
-    return segments, plans, weights, clips
+        held.append((grasped_s, t, name, frame))
+    return segments, plans, held, clips
 
 
 def cycle_spec_from_scenario(loaded: object) -> CycleSpec:
@@ -729,4 +759,5 @@ def cycle_spec_from_scenario(loaded: object) -> CycleSpec:
         gains=LearningGains(**overrides),
         controller={k: v for k, v in sc.simulation.controller.model_dump().items()
                     if v is not None},
+        panel=sc.workstation.panel,
     )

@@ -162,6 +162,8 @@ class Trace:
         hand_ref_m: Hand reference position [m].
         hands_m: Every working hand's position (hand task order), shape (n, hands, 3) [m].
         hands_ref_m: Their reference positions [m].
+        parts_m: Centre of every part of the world (``World.parts`` order) [m], shape
+            (n, parts, 3); empty without parts.
         tau_nm: Joint torques sent [N m].
         normal_force_n: Sum of PyBullet contact normal forces after the period [N].
         max_friction_ratio: Largest tangential/normal force ratio over the loaded sole
@@ -181,6 +183,7 @@ class Trace:
     hand_ref_m: list[FloatArray] = field(default_factory=list)
     hands_m: list[FloatArray] = field(default_factory=list)
     hands_ref_m: list[FloatArray] = field(default_factory=list)
+    parts_m: list[FloatArray] = field(default_factory=list)
     tau_nm: list[FloatArray] = field(default_factory=list)
     normal_force_n: list[float] = field(default_factory=list)
     max_friction_ratio: list[float] = field(default_factory=list)
@@ -261,6 +264,8 @@ def run(world: World, controller: WholeBodyController, duration_s: float,
         trace.hands_m.append(np.array([st.frames[h.frame].position_m
                                        for h in controller.hand_tasks]))
         trace.hands_ref_m.append(np.array([h.position_m for h in controller.hand_tasks]))
+        if world.parts:
+            trace.parts_m.append(np.array([world.part_position_m(p) for p in world.parts]))
         trace.tau_nm.append(step.tau)
         if record_contacts:
             contacts = world.contacts()

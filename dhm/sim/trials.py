@@ -9,8 +9,9 @@ acts on the hand in which trials.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -115,8 +116,23 @@ class LearningHistory:
         return np.asarray([getattr(it, name) for it in self.iterations])
 
 
-#: Loads on the hand at time t of a trial, and the wrench the body expects from them.
-LoadSchedule = Callable[[float], tuple[list[HandWrench | VirtualSpring], FloatArray]]
+class ScheduledLoads(NamedTuple):
+    """What acts on the hands at one instant of a trial.
+
+    Attributes:
+        loads: Wrenches and springs on body frames (a clip's reaction).
+        expected_wrench: The wrench the body anticipates at its hands (6 per hand, world axes):
+            the held parts' weight, the clip's push.
+        held_parts: The parts in a hand, by the frame holding each (``World.hold_parts``).
+    """
+
+    loads: list[HandWrench | VirtualSpring]
+    expected_wrench: FloatArray
+    held_parts: Mapping[str, str] = {}
+
+
+#: The loads at time t of a trial.
+LoadSchedule = Callable[[float], ScheduledLoads]
 
 
 def run_trials(world: World, controller: WholeBodyController,
@@ -136,8 +152,8 @@ def run_trials(world: World, controller: WholeBodyController,
         phases: The load schedule per block of trials.
         gains: Learning gains (seed 001 §9 values by default).
         duration_s: Trial duration [s]; the single plan's duration by default.
-        schedule: Time-dependent loads within a trial (a work cycle's insert weight and clip
-            reaction), added to the phase's load.
+        schedule: Time-dependent loads within a trial (a work cycle's held inserts and clip
+            reactions), added to the phase's load.
         progress: Called with (trial, trials) after each trial.
 
     Raises:
@@ -177,9 +193,11 @@ def run_trials(world: World, controller: WholeBodyController,
                 controller.learned = LearnedTerms(current.stiffness[k], current.damping[k],
                                                   current.torque[k])
                 if schedule is not None:
-                    loads, expected = schedule(t)
-                    world.loads[:] = ([phase.load] if phase.load is not None else []) + loads
-                    controller.expected_hand_wrench = expected
+                    now = schedule(t)
+                    world.loads[:] = ([phase.load] if phase.load is not None else []) + list(
+                        now.loads)
+                    world.hold_parts(now.held_parts)
+                    controller.expected_hand_wrench = now.expected_wrench
                 controller.interaction_wrench = np.concatenate([world.interaction_wrench(h)
                                                                 for h in hands])
                 force[k] = np.linalg.norm(controller.interaction_wrench.reshape(-1, 6)[:, 0:3],

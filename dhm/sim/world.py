@@ -1,7 +1,8 @@
 """The PyBullet world the digital human stands in.
 
 DIRECT mode, gravity -9.81 m/s^2, a ground plane with configurable friction, static workstation
-boxes and meshes, and loads on the hand: a prescribed external wrench (seed 001 §9.1) or a
+boxes and meshes, parts (the inserts: rigid boxes a hand can hold, seed 001 §10 "the object is
+attached to the hand") and loads on the hand: a prescribed external wrench (seed 001 §9.1) or a
 virtual object acting as a spring on the hand inside its region (seed 001 §9.2). The controller
 runs every ``control_dt_s`` (10 ms, as in the seed); PyBullet integrates ``physics_substeps``
 steps in between and, because a PyBullet torque command lasts one step only, the torques and the
@@ -14,7 +15,7 @@ multiplication, so the body's links get friction 1 and the ground carries the co
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -106,6 +107,17 @@ class VirtualSpring:
         return -np.asarray(self.stiffness_n_m) * offset
 
 
+@dataclass
+class _Part:
+    """A loose rigid part and who holds it."""
+
+    body: int
+    mass_kg: float
+    start_position_m: tuple[float, float, float]
+    constraint: int | None = None  # fixing it to a hand link or to the world
+    frame: str | None = None  # the body frame holding it; None: fixed where it waits or sits
+
+
 @dataclass(frozen=True)
 class ContactPoint:
     """One PyBullet contact point on the body (last step's values).
@@ -136,6 +148,7 @@ class World:
         human: The body in both engines, once added.
         loads: External wrenches and virtual objects acting on the body.
         time_s: Simulated time [s].
+        parts: The parts by name (:meth:`add_part`).
     """
 
     config: WorldConfig = field(default_factory=WorldConfig)
@@ -147,6 +160,7 @@ class World:
     _link_index: dict[str, int] = field(default_factory=dict)
     _frame_link: dict[str, tuple[int, FloatArray]] = field(default_factory=dict)
     _torque_indices: list[int] = field(default_factory=list)
+    parts: dict[str, _Part] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         c = self.client_id = pb.connect(pb.DIRECT)
@@ -230,6 +244,106 @@ class World:
         return pb.createMultiBody(0.0, shape, basePosition=list(position_m),
                                   baseOrientation=list(quaternion_xyzw), physicsClientId=c)
 
+    def add_part(self, name: str, half_extents_m: Sequence[float], mass_kg: float,
+                 position_m: Sequence[float], ignore: Sequence[int] = (),
+                 friction: float = 0.5) -> int:
+        """A rigid box (an insert) waiting at ``position_m``; returns its body id.
+
+        Until a hand takes it (:meth:`hold_parts`) it is fixed where it waits (a part in its
+        feeder or on the table, not a loose body that could slide away before the grasp). It
+        never collides with the body: the hand model has no fingers to close on it, and a held
+        part sits where the fingers would be. Nor with the bodies in ``ignore`` (the panel it is
+        clipped into: the clip's spring stands for that contact). Add the body first.
+
+        Raises:
+            InputError: No body yet, a duplicate name, or a non-positive size or mass.
+        """
+        assert self.human is not None, "add the body before its parts"
+        if name in self.parts:
+            raise InputError(f"a part named {name!r} exists already")
+        if not mass_kg > 0.0 or min(half_extents_m) <= 0.0:
+            raise InputError(f"part {name!r} needs a positive mass and size, got {mass_kg} kg, "
+                             f"{tuple(half_extents_m)} m")
+        c = self.client_id
+        shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=list(half_extents_m),
+                                        physicsClientId=c)
+        body = pb.createMultiBody(float(mass_kg), shape, basePosition=list(position_m),
+                                  physicsClientId=c)
+        pb.changeDynamics(body, -1, lateralFriction=friction, physicsClientId=c)
+        for link in range(-1, pb.getNumJoints(self.human.body, physicsClientId=c)):
+            pb.setCollisionFilterPair(body, self.human.body, -1, link, 0, physicsClientId=c)
+        for other in ignore:
+            pb.setCollisionFilterPair(body, other, -1, -1, 0, physicsClientId=c)
+        part = _Part(body, float(mass_kg),
+                     (float(position_m[0]), float(position_m[1]), float(position_m[2])))
+        self._fix_part(part, None)
+        self.parts[name] = part
+        return body
+
+    def hold_parts(self, held: Mapping[str, str]) -> None:
+        """Parts held now, by the body frame holding each (e.g. ``{"clip_a": "r_palm"}``).
+
+        A part newly listed is fixed rigidly to that frame's link where it is now, so the hand
+        carries it and its weight (and inertia) load the hand through the fixture. A held part
+        no longer listed is seated: fixed to the world where it is (clipped into the panel or
+        put down).
+
+        Raises:
+            InputError: An unknown part or frame.
+        """
+        for name in held:
+            if name not in self.parts:
+                raise InputError(f"no part named {name!r}")
+        for name, part in self.parts.items():
+            if held.get(name) != part.frame:
+                self._fix_part(part, held.get(name))
+
+    def _fix_part(self, part: _Part, frame: str | None) -> None:
+        """Fix ``part`` at its current pose to ``frame``'s link, or to the world (None)."""
+        assert self.human is not None
+        c = self.client_id
+        if part.constraint is not None:
+            pb.removeConstraint(part.constraint, physicsClientId=c)
+        position, orientation = pb.getBasePositionAndOrientation(part.body, physicsClientId=c)
+        if frame is None:
+            part.constraint = pb.createConstraint(part.body, -1, -1, -1, pb.JOINT_FIXED,
+                                                  [0, 0, 0], [0, 0, 0], position,
+                                                  childFrameOrientation=orientation,
+                                                  physicsClientId=c)
+        else:
+            if frame not in self._frame_link and frame not in self._link_index:
+                raise InputError(f"the body has no frame {frame!r} to hold a part")
+            link = self._frame_link.get(frame, (self._link_index.get(frame, -1),))[0]
+            state = pb.getLinkState(self.human.body, link, computeForwardKinematics=True,
+                                    physicsClientId=c)
+            # Constraint frames are relative to the link's centre-of-mass frame.
+            inv_position, inv_orientation = pb.invertTransform(state[0], state[1])
+            rel_position, rel_orientation = pb.multiplyTransforms(
+                inv_position, inv_orientation, position, orientation)
+            part.constraint = pb.createConstraint(self.human.body, link, part.body, -1,
+                                                  pb.JOINT_FIXED, [0, 0, 0], rel_position,
+                                                  [0, 0, 0], rel_orientation,
+                                                  physicsClientId=c)
+        pb.changeConstraint(part.constraint, maxForce=1e4, physicsClientId=c)
+        part.frame = frame
+
+    def part_position_m(self, name: str) -> FloatArray:
+        """A part's centre, world [m]."""
+        position, _ = pb.getBasePositionAndOrientation(self.parts[name].body,
+                                                       physicsClientId=self.client_id)
+        return np.asarray(position)
+
+    def _reset_parts(self) -> None:
+        c = self.client_id
+        for part in self.parts.values():
+            if part.constraint is not None:
+                pb.removeConstraint(part.constraint, physicsClientId=c)
+            part.constraint = None
+            pb.resetBasePositionAndOrientation(part.body, part.start_position_m, (0, 0, 0, 1),
+                                               physicsClientId=c)
+            pb.resetBaseVelocity(part.body, (0, 0, 0), (0, 0, 0), physicsClientId=c)
+            self._fix_part(part, None)
+
     def add_load(self, load: HandWrench | VirtualSpring) -> None:
         """Apply a wrench or a virtual object to a body frame from now on."""
         if load.frame not in self._frame_link and load.frame not in self._link_index:
@@ -246,8 +360,16 @@ class World:
         return np.asarray(state[4]) + rot @ offset
 
     def interaction_wrench(self, frame: str) -> FloatArray:
-        """Wrench the loads apply at ``frame`` now: [force N; moment N m about it], world axes."""
+        """Wrench the loads apply at ``frame`` now: [force N; moment N m about it], world axes.
+
+        A part held at ``frame`` counts by its weight, at its centre.
+        """
         out = np.zeros(6)
+        for name, part in self.parts.items():
+            if part.frame == frame:
+                weight = np.array([0.0, 0.0, -part.mass_kg * self.config.gravity_m_s2])
+                arm = self.part_position_m(name) - self.frame_position_m(frame)
+                out += np.concatenate([weight, np.cross(arm, weight)])
         for load in self.loads:
             if load.frame != frame:
                 continue
@@ -258,9 +380,10 @@ class World:
         return out
 
     def reset_human(self, q: FloatArray) -> None:
-        """Put the body back at configuration ``q`` at rest (the start of a learning trial)."""
+        """Put the body back at ``q`` at rest, every part back where it waits (a new trial)."""
         assert self.human is not None
         self.human.write_state(np.asarray(q, dtype=float), np.zeros(self.human.model.nv))
+        self._reset_parts()
         self.time_s = 0.0
 
     def _apply_loads(self) -> None:
