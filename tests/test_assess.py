@@ -169,8 +169,8 @@ def test_doubling_the_clip_force_raises_peak_mvc_and_the_index():
 
 
 def test_doubling_a_held_clip_force_lowers_fom_and_raises_the_index():
-    # Clips held 3 s once seated: 20 N -> 40 N (measured: FoM 0.930 -> 0.899, index 2.02 ->
-    # 2.10, peak right-arm %MVC 14 -> 21).
+    # Clips held 3 s once seated: 20 N -> 40 N (measured: FoM 0.956 -> 0.925, index 1.95 ->
+    # 2.01, peak right-arm %MVC 12.8 -> 18.2).
     base, doubled = _assessment(20.0, 3.0), _assessment(40.0, 3.0)
     fom = {k: a.ocra["right"].multipliers["force"].value for k, a in (("base", base),
                                                                       ("doubled", doubled))}

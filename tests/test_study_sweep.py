@@ -364,8 +364,8 @@ def test_a_harder_clip_loads_the_working_arm_more(force_study: Path) -> None:
         loads = [float(r["hand_load_n"]) for r in csv.DictReader(text.splitlines())]
         # The hand pushes the clip home with the clip's force (the carried 20 g is ~0.2 N).
         assert max(loads) == pytest.approx(force, rel=0.05)
-    # Pushing forward below the shoulder takes shoulder flexion torque: measured 10.6 %MVC at
-    # 10 N and 13.9 %MVC at 20 N (female p50, one trial).
+    # Pushing forward below the shoulder takes shoulder flexion torque: measured 9.5 %MVC at
+    # 10 N and 12.7 %MVC at 20 N (female p50, one trial).
     assert peak[20.0] > peak[10.0] + 1.5, peak
 
 
