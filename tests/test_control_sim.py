@@ -313,5 +313,9 @@ def test_a_held_part_weighs_on_the_body_and_moves_with_the_hand():
         np.testing.assert_allclose(world.part_position_m("insert"), start, atol=1e-9)
         with pytest.raises(InputError, match="no part named 'bolt'"):
             world.hold_parts({"bolt": "r_palm"})
+        with pytest.raises(InputError, match="exists already"):
+            world.add_part("insert", (0.02, 0.02, 0.02), 0.5, start)
+        with pytest.raises(InputError, match="positive mass"):  # static: it would anchor a hand
+            world.add_part("massless", (0.02, 0.02, 0.02), 0.0, start)
     finally:
         world.close()

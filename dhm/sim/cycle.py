@@ -100,6 +100,9 @@ FIRST_VIA_MIN_FRACTION = 0.1
 #: zone (assumptions: the clip's capture tolerance, a relaxed hand zone).
 POSITION_TARGET_M = 0.01
 REST_TARGET_M = 0.03
+#: Smallest simulated insert mass [kg]: a scenario may give 0 (nothing to carry), but PyBullet
+#: makes a massless body static, which held would anchor the hand.
+MIN_PART_MASS_KG = 1e-3
 #: Quiet stance before the first trial [s].
 SETTLE_S = 0.5
 
@@ -517,8 +520,9 @@ def simulate_cycle(spec: CycleSpec, work_dir: Path,
         world.add_human(urdf, stand.q)
         panel = (ids[spec.panel],) if spec.panel in ids else ()
         for insert in spec.inserts.values():
-            world.add_part(insert.name, (0.5 * insert.size_m,) * 3, insert.mass_kg,
-                           insert.pick_position_m, ignore=panel)
+            world.add_part(insert.name, (0.5 * insert.size_m,) * 3,
+                           max(insert.mass_kg, MIN_PART_MASS_KG), insert.pick_position_m,
+                           ignore=panel)
         controller.hold(stand.q)
         from dhm.sim.runner import run
 

@@ -109,7 +109,7 @@ class VirtualSpring:
 
 @dataclass
 class _Part:
-    """A loose rigid part and who holds it."""
+    """A rigid part and who holds it."""
 
     body: int
     mass_kg: float
@@ -256,7 +256,8 @@ class World:
         clipped into: the clip's spring stands for that contact). Add the body first.
 
         Raises:
-            InputError: No body yet, a duplicate name, or a non-positive size or mass.
+            InputError: A duplicate name, or a non-positive size or mass (PyBullet makes a
+                massless body static: held, it would anchor the hand).
         """
         assert self.human is not None, "add the body before its parts"
         if name in self.parts:
