@@ -261,9 +261,10 @@ class Insert(_Model):
     clip_stiffness_n_per_m: Annotated[float, Strict(), Field(gt=0.0, le=MAX_STIFFNESS_N_PER_M)]
     """Stiffness of the clip's resistance along clip_direction [N/m]."""
     size_m: Annotated[float, Strict(), Field(gt=0.0, le=MAX_TARGET_SIZE_M)]
-    """Target size for the Fitts law (the placing tolerance) [m]."""
+    """Target size for the Fitts law (the placing tolerance), and the edge of the cube the
+    insert is simulated as [m]."""
     mass_kg: Annotated[float, Strict(), Field(ge=0.0, le=MAX_INSERT_MASS_KG)]
-    """Insert mass carried by the hand [kg]."""
+    """Insert mass carried by the hand [kg] (simulated as at least 1 g)."""
     clip_hold_s: Annotated[float, Strict(), Field(ge=0.0, le=MAX_CLIP_HOLD_S)] = 0.0
     """Time the clipping force is held once the clip is seated (a snap fit that must be kept
     pressed, an adhesive part) [s]; 0: released as soon as it seats."""
