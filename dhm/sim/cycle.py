@@ -328,8 +328,10 @@ class _Clip:
 
     It acts at the palm, not at the insert held at the finger tips: pushed there, 14 cm ahead
     of the palm along the fingers, the reaction buckles the model hand about the wrist (the
-    hand turned 25 deg and the insert ended 6 cm below its clip, measured), because the hand's
-    rotational stiffness scales with its tiny inertia where a person stiffens the grip.
+    hand turned 25 deg and the insert ended 6 cm below its clip, measured). Holding it needs a
+    wrist stiffness above F L (2.8 N m/rad for 20 N at 14 cm), while a torque held for one
+    10 ms period renders at most 1/(4 dt^2) per unit inertia stably, about 2.5 N m/rad for a
+    hand of 1e-3 kg m^2 (``dhm.control.feedback.bounded_impedance``).
 
     Attributes:
         frame: The palm frame it acts on.
