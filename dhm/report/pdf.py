@@ -299,7 +299,8 @@ def stick_segments(a: Assessment, k: int) -> FloatArray:
 
 
 def posture_figure(segments: FloatArray, hand_m: Sequence[float], working_hand: str,
-                   boxes: Sequence[Box] = ()) -> Callable[[Figure], None]:
+                   boxes: Sequence[Box] = (),
+                   inserts_m: Sequence[Sequence[float]] = ()) -> Callable[[Figure], None]:
     """A drawing of a stick figure in side and front view (for :func:`figure_image`).
 
     Args:
@@ -307,9 +308,11 @@ def posture_figure(segments: FloatArray, hand_m: Sequence[float], working_hand: 
         hand_m: The working hand's palm position [m], marked in red.
         working_hand: ``right`` or ``left``, for the legend.
         boxes: Workstation boxes drawn behind the body.
+        inserts_m: Insert centres [m] at that instant, marked in orange.
     """
     segments = np.asarray(segments, dtype=float).reshape(-1, 2, 3)
     hand = np.asarray(hand_m, dtype=float)
+    inserts = np.asarray(inserts_m, dtype=float).reshape(-1, 3)
 
     def draw(fig: Figure) -> None:
         for col, (j, title) in enumerate(((0, "side view (x-z)"), (1, "front view (y-z)"))):
@@ -321,6 +324,9 @@ def posture_figure(segments: FloatArray, hand_m: Sequence[float], working_hand: 
             ax.plot(ends[:, j], ends[:, 2], "o", color="tab:blue", markersize=2.5)
             ax.plot([hand[j]], [hand[2]], "o", color="tab:red", markersize=4,
                     label=f"{working_hand} hand")
+            if len(inserts):
+                ax.plot(inserts[:, j], inserts[:, 2], "s", color="tab:orange", markersize=3.5,
+                        label="inserts")
             ax.set_xlabel("x forward [m]" if j == 0 else "y left [m]", fontsize=8)
             ax.set_ylabel("z up [m]", fontsize=8)
             ax.set_title(title, fontsize=9)
@@ -507,7 +513,8 @@ def _story(a: Assessment) -> list[Flowable]:
     story += [PageBreak(), _p("Posture at peak load", st["h1"]),
               _p(f"The body at t = {float(a.time_s[k]):.2f} s, where the summed %MVC over all "
                  "joints peaks, with the workstation boxes.", st["body"]),
-              figure_image(posture_figure(segments, a.hand_m[k], a.working_hand, a.boxes),
+              figure_image(posture_figure(segments, a.hand_m[k], a.working_hand, a.boxes,
+                                          [a.inserts_m[n][k] for n in sorted(a.inserts_m)]),
                            4.6)]
     return story
 
