@@ -108,6 +108,37 @@ def test_a_two_handed_scenario_builds_a_two_hand_controller(tmp_path, monkeypatc
     assert left_first.hand == "left" and left_first.hands == ("left", "right")
 
 
+def test_an_arm_going_back_alone_starts_from_its_standing_angles():
+    # The return of one hand while the other works starts from the current posture with that
+    # arm as it stands: nothing else changes.
+    import pinocchio as pin
+
+    from dhm.control.posture import PostureSolution
+    from dhm.sim.cycle import _with_arm_of
+
+    model = pin.buildModelFromXML(_two_link_urdf(), pin.JointModelFreeFlyer())
+    a = PostureSolution(np.full(model.nq, 0.3), np.zeros(3), {}, 0.0, 0)
+    b = PostureSolution(np.full(model.nq, -0.7), np.zeros(3), {}, 0.0, 0)
+    out = _with_arm_of(a, b, "r", model).q
+    changed = {name for name in list(model.names)[2:]
+               if out[model.joints[model.getJointId(name)].idx_q] == -0.7}
+    assert changed == {"r_shoulder_flexion", "r_elbow_flexion"}
+    assert out[model.joints[model.getJointId("l_elbow_flexion")].idx_q] == 0.3
+    assert out[model.joints[model.getJointId("lumbar_flexion")].idx_q] == 0.3
+
+
+def _two_link_urdf() -> str:
+    joints = ("lumbar_flexion", "r_shoulder_flexion", "r_elbow_flexion", "l_elbow_flexion",
+              "r_hip_flexion")
+    links = "".join(f'<link name="l{i}"><inertial><mass value="1"/><inertia ixx="1" ixy="0" '
+                    f'ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>'
+                    for i in range(len(joints) + 1))
+    body = "".join(f'<joint name="{j}" type="revolute"><parent link="l0"/><child link="l{i + 1}"'
+                   f'/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" '
+                   f'velocity="1"/></joint>' for i, j in enumerate(joints))
+    return f'<robot name="t">{links}{body}</robot>'
+
+
 TABLE = BoxSpec("table", (0.40, 0.0, 0.84), (0.40, 0.80, 0.04))  # top 0.86 m, x 0.2-0.6
 
 

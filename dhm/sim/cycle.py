@@ -713,14 +713,32 @@ def _plan(spec: CycleSpec, skeleton: Skeleton, urdf: Path, controller: WholeBody
         else:  # return
             # Back to the standing posture itself when no other hand is at work: a posture
             # solved from the last one would keep that arm's rotation and end near the
-            # straight, singular arm (measured).
-            end = stand if all(resting.values()) else None
+            # straight, singular arm (measured). While the other hand works, the arm alone
+            # goes back: solved from the current posture with this arm as it stands (with the
+            # arm as it was, male p95 failed in trial 2 with that elbow straight and its wrist
+            # on its flexion limit).
+            end = stand if all(resting.values()) else reach_posture(
+                urdf, skeleton, rest[frame], hand=frame,
+                start=_with_arm_of(posture, stand, frame[0], controller.model),
+                target_rotation=controller.state(stand.q, zero).frames[frame].rotation,
+                hold_hands=tuple(f for f in frames if f != frame))
             go(frame, [hand, *clearing_path(hand, rest[frame], spec.boxes), rest[frame]],
                REST_TARGET_M, action,
                f"3D Fitts law over the path, rest zone {REST_TARGET_M * 100:.0f} cm", end=end)
     for frame, (name, grasped_s) in carried.items():
         held.append((grasped_s, t, name, frame))
     return segments, plans, held, clips
+
+
+def _with_arm_of(posture: PostureSolution, other: PostureSolution, side: str,
+                 model: pin.Model) -> PostureSolution:
+    """``posture`` with the joints of one arm (``"r"`` or ``"l"``) taken from ``other``."""
+    q = np.array(posture.q, dtype=float)
+    for name in list(model.names)[2:]:
+        if name.startswith(f"{side}_") and _is_arm(name):
+            i = model.joints[model.getJointId(name)].idx_q
+            q[i] = other.q[i]
+    return replace(posture, q=q)
 
 
 def cycle_spec_from_scenario(loaded: object) -> CycleSpec:
