@@ -49,7 +49,8 @@ def test_a_scenario_s_controller_block_reaches_the_cycle(tmp_path):
     assert config.com_gains.kp == 16.0 and config.weights.hand == 2000.0
 
 
-def test_simulate_cycle_builds_its_controller_with_the_overrides(tmp_path, monkeypatch):
+def _controller_config(spec, work_dir, monkeypatch):
+    """The config simulate_cycle builds its controller with (stopped right there)."""
     import dhm.sim.cycle as cycle
 
     seen = {}
@@ -61,36 +62,29 @@ def test_simulate_cycle_builds_its_controller_with_the_overrides(tmp_path, monke
         seen["config"] = config
         raise Stop
 
-    spec = cycle_spec_from_scenario(load_scenario(ROOT / "scenarios" / "low_bin_clip.yaml"))
-    spec = cycle.replace(spec, controller={"orientation_kp_per_s2": 9.0, "solver": "proxqp"})
     monkeypatch.setattr(cycle, "WholeBodyController", capture)
     with pytest.raises(Stop):
-        cycle.simulate_cycle(spec, tmp_path)
-    config = seen["config"]
+        cycle.simulate_cycle(spec, work_dir)
+    return seen["config"]
+
+
+def test_simulate_cycle_builds_its_controller_with_the_overrides(tmp_path, monkeypatch):
+    from dataclasses import replace
+
+    spec = cycle_spec_from_scenario(load_scenario(ROOT / "scenarios" / "low_bin_clip.yaml"))
+    spec = replace(spec, controller={"orientation_kp_per_s2": 9.0, "solver": "proxqp"})
+    config = _controller_config(spec, tmp_path, monkeypatch)
     assert config.orientation_gains.kp == 9.0 and config.solver == "proxqp"
     assert config.hand_frame == "r_palm"
 
 
 def test_a_two_handed_scenario_builds_a_two_hand_controller(tmp_path, monkeypatch):
-    import dhm.sim.cycle as cycle
     from dhm.control.controller import two_hand_chain
-
-    seen = {}
-
-    class Stop(Exception):
-        pass
-
-    def capture(model, skeleton, config):
-        seen["config"] = config
-        raise Stop
 
     spec = cycle_spec_from_scenario(load_scenario(ROOT / "scenarios" / "two_hand_clip.yaml"))
     assert spec.hand == "right" and spec.hands == ("right", "left")
     assert [spec.hand_of(a) for a in spec.actions[:4]] == ["right", "right", "left", "left"]
-    monkeypatch.setattr(cycle, "WholeBodyController", capture)
-    with pytest.raises(Stop):
-        cycle.simulate_cycle(spec, tmp_path)
-    config = seen["config"]
+    config = _controller_config(spec, tmp_path, monkeypatch)
     assert config.hand_frames == ("r_palm", "l_palm")
     assert config.rho_joints == two_hand_chain() and len(set(config.rho_joints)) == 20
     # Equal numbers of actions: the working hand is the first to act.
