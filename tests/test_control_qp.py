@@ -12,6 +12,7 @@ from dhm.control.feedback import (
     feedback_torques,
     hand_deviation_metric,
     hand_jacobian,
+    hand_operational_space,
     initial_hand_damping,
     solve_feedback,
 )
@@ -250,12 +251,17 @@ def test_initial_hand_damping_is_beta_times_the_arm_operational_inertia(ctrl):
     state = ctrl.state(q, np.zeros(45))
     j = state.frames["r_palm"].jacobian[:, ctrl.rho_v]
     m = state.mass_matrix[np.ix_(ctrl.rho_v, ctrl.rho_v)]
-    b = initial_hand_damping(state, "r_palm", ctrl.rho_v, 10.0 * m, damping=0.0)
+    b = initial_hand_damping(dynamic_pseudo_inverse(j, m, damping=0.0), 10.0 * m)
     lam = np.linalg.inv(j @ np.linalg.solve(m, j.T))
     np.testing.assert_allclose(b, 10.0 * lam, rtol=1e-8, atol=1e-8)
     # The damped pseudo-inverse is a right inverse of J up to O(lambda^2).
     j_pinv = dynamic_pseudo_inverse(j, m, 1e-4)
     np.testing.assert_allclose(j @ j_pinv, np.eye(6), atol=1e-4)
+    # The controller's one computation per period: J^+, the mobility and its inverse together.
+    space = hand_operational_space(j, m, 0.15)
+    np.testing.assert_allclose(space.mobility, j @ np.linalg.solve(m, j.T) + 0.15**2 * np.eye(6))
+    np.testing.assert_allclose(space.inertia @ space.mobility, np.eye(6), atol=1e-9)
+    np.testing.assert_allclose(space.j_pinv, dynamic_pseudo_inverse(j, m, 0.15))
 
 
 def test_com_task_pulls_toward_its_reference(ctrl):

@@ -32,8 +32,8 @@ from dhm.control.feedback import (
     build_feedback_qp,
     cartesian_impedance,
     desired_hand_wrench,
-    dynamic_pseudo_inverse,
     hand_jacobian,
+    hand_operational_space,
     initial_hand_damping,
     jacobian_transpose_derivative,
     solve_feedback,
@@ -310,9 +310,9 @@ class WholeBodyController:
                                       for t in self.hand_tasks])
         j_rho = j_end[:, self.rho_v]
         m_rho = state.mass_matrix[np.ix_(self.rho_v, self.rho_v)]
-        j_pinv = dynamic_pseudo_inverse(j_rho, m_rho, cfg.pinv_damping)
-        b_ini = initial_hand_damping(state, hands, self.rho_v, cfg.b_rho_ini_per_s * m_rho,
-                                     cfg.pinv_damping)
+        space = hand_operational_space(j_rho, m_rho, cfg.pinv_damping)
+        j_pinv, lam = space.j_pinv, space.inertia
+        b_ini = initial_hand_damping(j_pinv, cfg.b_rho_ini_per_s * m_rho)
         # eq. 3 / 38, with the geometric stiffness of the interaction wrench (per hand: the
         # derivative of the stacked J^T W is the sum of the hands' terms).
         geometric = None
@@ -324,9 +324,6 @@ class WholeBodyController:
                             if np.any(self.interaction_wrench[6 * i:6 * i + 6]))
         # Rendered with a torque held for one period: kept symmetric, positive and below
         # 1/(4 dt^2) and 1/(2 dt) per unit of the arm's operational inertia.
-        mobility = (j_rho @ np.linalg.solve(m_rho, j_rho.T)
-                    + cfg.pinv_damping**2 * np.eye(len(j_rho)))
-        lam = np.linalg.inv(mobility)
         dt = cfg.control_dt_s
         k_l = bounded_impedance(cartesian_impedance(j_pinv, self.learned.stiffness, geometric),
                                 lam, 0.25 / dt**2)
@@ -334,7 +331,7 @@ class WholeBodyController:
         w_end_d = desired_hand_wrench(pose_error, twist_error, b_ini, cfg.epsilon_b, k_l, b_l)
         fb_qp = build_feedback_qp(state, hands, self.contacts, cfg.friction,
                                   ff.forces_n, f_com_d, w_end_d, cfg.feedback_weights, j_c,
-                                  mobility)
+                                  space.mobility)
         fb = solve_feedback(fb_qp, state, hands, self.contacts, cfg.solver, j_c)
         t3 = time.perf_counter()
 

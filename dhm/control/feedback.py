@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -78,33 +79,47 @@ class FeedbackSolution:
     delta_forces_n: FloatArray
 
 
-def dynamic_pseudo_inverse(jacobian: FloatArray, mass_matrix: FloatArray,
-                           damping: float = 1e-3) -> FloatArray:
-    """``J^+ = M^-1 J^T (J M^-1 J^T + lambda^2 I)^-1`` (seed 001 §5.1, damped).
+class HandOperationalSpace(NamedTuple):
+    """The hands' operational space in rho-space (seed 001 §5.1, eq. 39), damped.
 
-    The damping keeps it finite where the arm is straight (at rest the hanging arm is
+    Attributes:
+        j_pinv: Dynamically consistent pseudo-inverse ``J^+`` (n_rho x 6 per hand).
+        mobility: ``A = J M^-1 J^T + lambda^2 I`` (6 per hand, square).
+        inertia: ``Lambda = A^-1``, the operational-space inertia, capped at 1/lambda^2.
+    """
+
+    j_pinv: FloatArray
+    mobility: FloatArray
+    inertia: FloatArray
+
+
+def hand_operational_space(jacobian: FloatArray, mass_matrix: FloatArray,
+                           damping: float = 1e-3) -> HandOperationalSpace:
+    """``J^+ = M^-1 J^T (J M^-1 J^T + lambda^2 I)^-1`` with its mobility and inertia.
+
+    The damping keeps them finite where the arm is straight (at rest the hanging arm is
     singular for motion along its axis); it changes J^+ by O(lambda^2) elsewhere.
     """
     m_inv_jt = np.linalg.solve(mass_matrix, jacobian.T)
-    lam = jacobian @ m_inv_jt + damping**2 * np.eye(jacobian.shape[0])
-    return m_inv_jt @ np.linalg.inv(lam)
+    mobility = jacobian @ m_inv_jt + damping**2 * np.eye(jacobian.shape[0])
+    inertia = np.linalg.inv(mobility)
+    return HandOperationalSpace(m_inv_jt @ inertia, mobility, inertia)
 
 
-def initial_hand_damping(state: RobotState, hand_frame: str | Sequence[str], rho_v: FloatArray,
-                         b_rho_ini: FloatArray, damping: float = 1e-3) -> FloatArray:
+def dynamic_pseudo_inverse(jacobian: FloatArray, mass_matrix: FloatArray,
+                           damping: float = 1e-3) -> FloatArray:
+    """``J^+`` alone (:func:`hand_operational_space`)."""
+    return hand_operational_space(jacobian, mass_matrix, damping).j_pinv
+
+
+def initial_hand_damping(j_pinv: FloatArray, b_rho_ini: FloatArray) -> FloatArray:
     """``B_end^ini = J^+T B_rho^ini J^+`` (seed 001 eq. 12), 6 x 6 per hand.
 
     Args:
-        state: Robot state.
-        hand_frame: End-effector frame, or the working hands' frames.
-        rho_v: Velocity indices of the rho joints (the arm).
+        j_pinv: The hands' dynamically consistent pseudo-inverse in rho-space.
         b_rho_ini: Passive joint damping of the rho joints, symmetric positive definite
             [N m s/rad].
-        damping: Pseudo-inverse damping.
     """
-    j = hand_jacobian(state, hand_frame)[:, rho_v]
-    m = state.mass_matrix[np.ix_(rho_v, rho_v)]
-    j_pinv = dynamic_pseudo_inverse(j, m, damping)
     return j_pinv.T @ b_rho_ini @ j_pinv
 
 
