@@ -158,10 +158,9 @@ class Trace:
         com_m: CoM (Pinocchio, from PyBullet's state) [m].
         com_ref_m: CoM reference [m].
         q: Configuration (Pinocchio layout) per period.
-        hand_m: Hand frame position [m].
-        hand_ref_m: Hand reference position [m].
-        hands_m: Every working hand's position (hand task order), shape (n, hands, 3) [m].
-        hands_ref_m: Their reference positions [m].
+        hands_m: Every working hand's position (hand task order), shape (n, hands, 3) [m];
+            ``hand_m`` is the first hand's.
+        hands_ref_m: Their reference positions [m]; ``hand_ref_m`` is the first hand's.
         parts_m: Centre of every part of the world (``World.parts`` order) [m], shape
             (n, parts, 3); empty without parts.
         tau_nm: Joint torques sent [N m].
@@ -179,8 +178,6 @@ class Trace:
     com_m: list[FloatArray] = field(default_factory=list)
     com_ref_m: list[FloatArray] = field(default_factory=list)
     q: list[FloatArray] = field(default_factory=list)
-    hand_m: list[FloatArray] = field(default_factory=list)
-    hand_ref_m: list[FloatArray] = field(default_factory=list)
     hands_m: list[FloatArray] = field(default_factory=list)
     hands_ref_m: list[FloatArray] = field(default_factory=list)
     parts_m: list[FloatArray] = field(default_factory=list)
@@ -200,6 +197,16 @@ class Trace:
     def com_drift_m(self) -> FloatArray:
         """Horizontal distance of the CoM from its reference per period [m]."""
         return np.linalg.norm((self.array("com_m") - self.array("com_ref_m"))[:, :2], axis=1)
+
+    @property
+    def hand_m(self) -> list[FloatArray]:
+        """The first working hand's position per period [m]."""
+        return [h[0] for h in self.hands_m]
+
+    @property
+    def hand_ref_m(self) -> list[FloatArray]:
+        """The first working hand's reference position per period [m]."""
+        return [h[0] for h in self.hands_ref_m]
 
     @property
     def hand_error_m(self) -> FloatArray:
@@ -231,7 +238,6 @@ def run(world: World, controller: WholeBodyController, duration_s: float,
     trace = Trace(timings_ms={k: [] for k in ("dynamics", "feedforward_qp", "feedback_qp",
                                               "physics", "total_per_step")})
     n = int(round(duration_s / dt))
-    hand = controller.config.hand_frame
     com0: FloatArray | None = None
     t_loop = time.perf_counter()
     for k in range(n):
@@ -259,8 +265,6 @@ def run(world: World, controller: WholeBodyController, duration_s: float,
         trace.com_m.append(st.com_m)
         trace.com_ref_m.append(controller.com_task.position_m.copy())
         trace.q.append(st.q)
-        trace.hand_m.append(st.frames[hand].position_m)
-        trace.hand_ref_m.append(controller.hand_task.position_m.copy())
         trace.hands_m.append(np.array([st.frames[h.frame].position_m
                                        for h in controller.hand_tasks]))
         trace.hands_ref_m.append(np.array([h.position_m for h in controller.hand_tasks]))
