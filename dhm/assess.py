@@ -110,16 +110,15 @@ def assess_scenario(path: Path, work_dir: Path, *, iterations: int | None = None
     hands_m, hands_ref_m = trace.array("hands_m"), trace.array("hands_ref_m")
     parts = trace.array("parts_m")
     inserts_m = {name: parts[:, i] for i, name in enumerate(spec.inserts)}
-    two = len(spec.hands) > 1
     other = {"other_hand": spec.hands[1], "other_hand_m": hands_m[:, 1],
              "other_hand_ref_m": hands_ref_m[:, 1],
-             "other_hand_force_n": hand_force[:, 1]} if two else {}
+             "other_hand_force_n": hand_force[:, 1]} if len(spec.hands) > 1 else {}
     return Assessment(
         scenario_name=sc.name, scenario_file=path.name, scenario_sha256=loaded.sha256,
         dhm_version=__version__, subject=spec.subject, working_hand=spec.hand,
         cycle_time_s=sc.cycle.cycle_time_s, time_s=t, joint_names=names, q_rad=q_rad,
         base_q=base_q, tau_nm=tau, mvc_percent=mvc, hand_m=hands_m[:, 0],
-        hand_ref_m=hands_ref_m[:, 0], hand_force_n=hand_force[:, 0] if two else hand_force,
+        hand_ref_m=hands_ref_m[:, 0], hand_force_n=hand_force[:, 0],
         com_m=trace.array("com_m"), ocra=ocra,
         peak_mvc_percent={k: _sustained_peak(v) for k, v in mvc.items()},
         iso11226=iso11226_checks(series),

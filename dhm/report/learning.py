@@ -325,7 +325,8 @@ def _force_figure(history: LearningHistory, name: str) -> Figure:
     for k in _profile_iterations(history):
         if not 1 <= k <= len(history.force_profiles_n):
             continue
-        force = np.asarray(history.force_profiles_n[k - 1], dtype=float).reshape(-1)
+        profile = np.asarray(history.force_profiles_n[k - 1], dtype=float)
+        force = profile.reshape(len(profile), -1).sum(axis=1)  # summed over the hands
         t = SAMPLE_PERIOD_S * np.arange(force.size)
         style = "-" if drawn % 2 == 0 else "--"
         bottom.plot(t, force, color=colors[phase_of[k]], linestyle=style, linewidth=1.2,

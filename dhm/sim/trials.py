@@ -97,8 +97,8 @@ class LearningHistory:
         duration_s: Movement duration D [s].
         iterations: Per-trial summaries.
         profile: The learned profile after the last trial.
-        force_profiles_n: Per trial, the load's force magnitude at each sample [N], shape
-            (samples,) with one working hand, (samples, hands) with two.
+        force_profiles_n: Per trial, the load's force magnitude on each working hand at each
+            sample [N], shape (samples, hands).
         last_trace: The last trial's full trace (the converged behaviour).
         wall_s: Wall time of the whole run [s].
     """
@@ -222,7 +222,7 @@ def run_trials(world: World, controller: WholeBodyController,
             record = TrialRecord(pose_err, twist_err, j_pinv, inertia)
             history.iterations.append(_summary(iteration, phase.name, profile, record, force,
                                                trace))
-            history.force_profiles_n.append(force[:, 0] if len(hands) == 1 else force)
+            history.force_profiles_n.append(force)
             profile = update_profile(profile, record, gains)
             if progress is not None:
                 progress(iteration, sum(p.iterations for p in phases))
