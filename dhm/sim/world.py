@@ -312,9 +312,7 @@ class World:
                                                   childFrameOrientation=orientation,
                                                   physicsClientId=c)
         else:
-            if frame not in self._frame_link and frame not in self._link_index:
-                raise InputError(f"the body has no frame {frame!r} to hold a part")
-            link = self._frame_link.get(frame, (self._link_index.get(frame, -1),))[0]
+            link = self._link_of(frame, "to hold a part")[0]
             state = pb.getLinkState(self.human.body, link, computeForwardKinematics=True,
                                     physicsClientId=c)
             # Constraint frames are relative to the link's centre-of-mass frame.
@@ -347,14 +345,27 @@ class World:
 
     def add_load(self, load: HandWrench | VirtualSpring) -> None:
         """Apply a wrench or a virtual object to a body frame from now on."""
-        if load.frame not in self._frame_link and load.frame not in self._link_index:
-            raise InputError(f"the body has no frame {load.frame!r} for a hand load")
+        self._link_of(load.frame, "for a hand load")
         self.loads.append(load)
+
+    def _link_of(self, frame: str, what: str) -> tuple[int, FloatArray]:
+        """The massive link carrying a body frame and the frame's offset in it [m].
+
+        Frames are massless fixed links; loads and held parts go to their massive parent.
+
+        Raises:
+            InputError: The body has no such frame (``what`` says what it was wanted for).
+        """
+        if frame in self._frame_link:
+            return self._frame_link[frame]
+        if frame in self._link_index:
+            return self._link_index[frame], np.zeros(3)
+        raise InputError(f"the body has no frame {frame!r} {what}")
 
     def frame_position_m(self, frame: str) -> FloatArray:
         """World position of a body frame, as PyBullet has it now [m]."""
         assert self.human is not None
-        link, offset = self._frame_link.get(frame, (self._link_index[frame], np.zeros(3)))
+        link, offset = self._link_of(frame, "to locate")
         state = pb.getLinkState(self.human.body, link, computeForwardKinematics=True,
                                 physicsClientId=self.client_id)
         rot = np.asarray(pb.getMatrixFromQuaternion(state[5])).reshape(3, 3)
@@ -391,7 +402,7 @@ class World:
         assert self.human is not None
         c, body = self.client_id, self.human.body
         for load in self.loads:
-            link = self._frame_link.get(load.frame, (self._link_index.get(load.frame, -1),))[0]
+            link = self._link_of(load.frame, "for a hand load")[0]
             position = self.frame_position_m(load.frame)
             if isinstance(load, HandWrench):
                 force, torque = np.asarray(load.force_n), np.asarray(load.torque_nm)
