@@ -26,7 +26,7 @@ from __future__ import annotations
 import itertools
 import math
 from abc import ABC, abstractmethod
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -114,32 +114,43 @@ class SweepParameter(ABC):
 
 
 @dataclass(frozen=True)
-class PanelHeightOffset(SweepParameter):
-    """Raise (+) or lower (-) the panel and every clip position by the offset [m]."""
+class _HeightOffset(SweepParameter):
+    """A vertical offset of some workstation boxes and meshes and of one insert position [m]."""
 
-    name: ClassVar[str] = "panel_height_offset_m"
     unit: ClassVar[str] = "m"
-    moves: ClassVar[str] = ("the workstation.panel box (center_m z) or mesh (position_m z) and "
-                            "every insert's clip_position_m z, by the offset")
 
     def label(self, value: float) -> str:
         """Millimetre resolution with a sign, e.g. ``+0.100``."""
         return _fixed(_finite(self.name, value), 3, sign=True)
 
-    def apply(self, scenario: Scenario, value: float) -> Scenario:
-        """Move the panel and the clip positions up by ``value`` [m]."""
-        dz = _finite(self.name, value)
+    def _raised_scenario(self, scenario: Scenario, dz: float, objects: Collection[str],
+                         insert_field: str) -> Scenario:
+        """The boxes and meshes named in ``objects`` and each insert's field moved up [m]."""
         data = self._dump(scenario)
         ws = data["workstation"]
         for box in ws["boxes"]:
-            if box["name"] == ws["panel"]:
+            if box["name"] in objects:
                 box["center_m"] = _raised(box["center_m"], dz)
         for mesh in ws["meshes"]:
-            if mesh["name"] == ws["panel"]:
+            if mesh["name"] in objects:
                 mesh["position_m"] = _raised(mesh["position_m"], dz)
         for insert in data["inserts"]:
-            insert["clip_position_m"] = _raised(insert["clip_position_m"], dz)
+            insert[insert_field] = _raised(insert[insert_field], dz)
         return self._validated(dz, data)
+
+
+@dataclass(frozen=True)
+class PanelHeightOffset(_HeightOffset):
+    """Raise (+) or lower (-) the panel and every clip position by the offset [m]."""
+
+    name: ClassVar[str] = "panel_height_offset_m"
+    moves: ClassVar[str] = ("the workstation.panel box (center_m z) or mesh (position_m z) and "
+                            "every insert's clip_position_m z, by the offset")
+
+    def apply(self, scenario: Scenario, value: float) -> Scenario:
+        """Move the panel and the clip positions up by ``value`` [m]."""
+        return self._raised_scenario(scenario, _finite(self.name, value),
+                                     (scenario.workstation.panel,), "clip_position_m")
 
 
 @dataclass(frozen=True)
@@ -193,17 +204,12 @@ def pick_boxes(scenario: Scenario) -> tuple[str, ...]:
 
 
 @dataclass(frozen=True)
-class TableHeightOffset(SweepParameter):
+class TableHeightOffset(_HeightOffset):
     """Raise (+) or lower (-) the boxes the inserts are picked from and every pick position [m]."""
 
     name: ClassVar[str] = "table_height_offset_m"
-    unit: ClassVar[str] = "m"
     moves: ClassVar[str] = ("the boxes the inserts are picked from (center_m z) and every "
                             "insert's pick_position_m z, by the offset")
-
-    def label(self, value: float) -> str:
-        """Millimetre resolution with a sign, e.g. ``-0.050``."""
-        return _fixed(_finite(self.name, value), 3, sign=True)
 
     def apply(self, scenario: Scenario, value: float) -> Scenario:
         """Move the pick boxes (:func:`pick_boxes`) and the pick positions up by ``value`` [m].
@@ -218,13 +224,7 @@ class TableHeightOffset(SweepParameter):
             raise ScenarioError(f"{self.name}={self.label(dz)}: no box of the workstation is "
                                 "under a pick position, so there is no table to move (meshes "
                                 "are not moved)")
-        data = self._dump(scenario)
-        for box in data["workstation"]["boxes"]:
-            if box["name"] in tables:
-                box["center_m"] = _raised(box["center_m"], dz)
-        for insert in data["inserts"]:
-            insert["pick_position_m"] = _raised(insert["pick_position_m"], dz)
-        return self._validated(dz, data)
+        return self._raised_scenario(scenario, dz, tables, "pick_position_m")
 
 
 #: The sweep parameters by name, in grid order (the fields of the scenario's ``sweep`` block).
