@@ -78,3 +78,106 @@ def test_without_beta_the_amc_has_no_damping_and_the_run_diverges():
     arm = TwoLinkArm()
     with pytest.raises(SimulationError, match=r"^amc: the arm diverged at t = "):
         simulate(arm, reach8_task(arm), AmcController(AmcGains(beta=0.0)))
+
+
+# --------------------------------------------------------------------------------------------
+# The fused closed loop (dhm/arm/closed_loop.py): compiled, interpreted and per-step agree
+# --------------------------------------------------------------------------------------------
+
+
+def _runs_three_ways(monkeypatch, arm, task, start_state=None):
+    """The same AMC run compiled (numba), interpreted (fused) and per step (generic loop)."""
+    from dhm.arm.closed_loop import compiled_amc_loop
+
+    assert compiled_amc_loop() is not None  # numba is a dependency (pyproject.toml)
+    gains = AmcGains()
+    compiled = simulate(arm, task, AmcController(gains), start_state=start_state)
+    with monkeypatch.context() as patch:
+        patch.setenv("DHM_NO_NUMBA", "1")
+        assert compiled_amc_loop() is None
+        interpreted = simulate(arm, task, AmcController(gains), start_state=start_state)
+    stepwise = simulate(arm, task, AmcController(gains, fused=False), start_state=start_state)
+    return compiled, interpreted, stepwise
+
+
+def _fields(run):
+    return (run.q_rad, run.qd_rad_s, run.tau_nm, run.hand_m,
+            *(run.traces[name] for name in ("k0", "d0", "f0", "gamma")))
+
+
+@pytest.mark.parametrize("gravity", [0.0, 9.81])
+def test_fused_loop_compiled_interpreted_and_stepwise_agree(monkeypatch, gravity):
+    from dhm.arm import ArmParameters
+
+    arm = TwoLinkArm(ArmParameters(gravity_m_s2=gravity))
+    task = reach8_task(arm)
+    # Off the path at the start, so the first steps have large errors and torques.
+    start = (task.q_rad[0] + [0.2, -0.3], [1.0, -2.0])
+    compiled, interpreted, stepwise = _runs_three_ways(monkeypatch, arm, task,
+                                                      start_state=start)
+    for a, b, c in zip(_fields(compiled), _fields(interpreted), _fields(stepwise), strict=True):
+        assert a.shape == b.shape == c.shape == (task.n_steps + 1, *a.shape[1:])
+        # Interpreted fused loop and generic per-step loop: the same float operations.
+        np.testing.assert_array_equal(b, c)
+        # Compiled: the same operations in machine code (libm sin/cos, no fastmath); equal
+        # on this machine, tested to 1e-12 so another libm cannot fail it spuriously.
+        np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-12)
+    assert compiled.zeta == pytest.approx(stepwise.zeta, rel=1e-12)
+    assert compiled.zeta > 0.0 and np.max(np.abs(compiled.tau_nm)) > 0.1
+
+
+def test_fused_loops_report_the_same_divergence_as_the_stepwise_loop(monkeypatch):
+    arm = TwoLinkArm()
+    task = reach8_task(arm)
+    messages = []
+    for fused, no_numba in ((True, "0"), (True, "1"), (False, "0")):
+        with monkeypatch.context() as patch, pytest.raises(SimulationError) as info:
+            patch.setenv("DHM_NO_NUMBA", no_numba)
+            simulate(arm, task, AmcController(AmcGains(beta=0.0), fused=fused))
+        messages.append(str(info.value))
+    assert messages[0] == messages[1] == messages[2]
+    assert "joint speed" in messages[0]
+
+
+def test_amc_terms_equal_the_matrix_form_of_eq_2_and_8():
+    # The scalar law against eq. 8 and 2 written with matrices: K = F e^T, D = F edot^T,
+    # tau = -F - K e - D edot (numpy's BLAS may fuse multiply-adds: agreement to 1e-14).
+    rng = np.random.default_rng(15)
+    gains = AmcGains()
+    for _ in range(200):
+        e, edot = rng.normal(scale=0.3, size=2), rng.normal(scale=2.0, size=2)
+        t = amc_terms(e, edot, gains)
+        eps = e + gains.beta * edot
+        gamma = gains.a / (1.0 + gains.b * float(eps @ eps))
+        force = eps / gamma
+        k, d = np.outer(force, e), np.outer(force, edot)
+        tau = -force - k @ e - d @ edot
+        assert t.gamma == pytest.approx(gamma, rel=1e-15)
+        np.testing.assert_allclose(t.stiffness, k, rtol=1e-14)
+        np.testing.assert_allclose(t.damping, d, rtol=1e-14)
+        np.testing.assert_allclose(t.tau, tau, rtol=1e-13, atol=1e-14)
+
+
+def test_compiled_loop_is_cached_and_falls_back_without_numba(monkeypatch):
+    import sys
+
+    from dhm.arm import closed_loop
+
+    loop = closed_loop.compiled_amc_loop()
+    assert type(loop._cache).__name__ == "FunctionCache"  # cache=True: compiled once per machine
+    monkeypatch.setattr(closed_loop, "_COMPILED", {})
+    monkeypatch.setitem(sys.modules, "numba", None)  # import numba raises ImportError
+    assert closed_loop.compiled_amc_loop() is None
+    arm = TwoLinkArm()
+    run = simulate(arm, reach8_task(arm).truncated(0.5), AmcController())
+    assert run.traces["k0"].shape == (51,) and np.all(np.isfinite(run.tau_nm))
+
+
+def test_amc_closed_loop_runs_at_least_1000x_real_time():
+    # Issue 15: the AMC's closed loop, plant included, >= 1000x real time: an 8 s task in
+    # < 8 ms of wall time (best of 5; ~1 ms here with the other core busy).
+    arm = TwoLinkArm()
+    task = reach8_task(arm)
+    controller = AmcController()
+    wall_s = min(simulate(arm, task, controller).rt_s for _ in range(5))
+    assert task.duration_s / wall_s >= 1000.0

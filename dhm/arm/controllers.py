@@ -15,6 +15,7 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
+from dhm.arm.closed_loop import amc_law, amc_loop, compiled_amc_loop
 from dhm.arm.model import TwoLinkArm
 from dhm.arm.tasks import ArmTask
 from dhm.errors import InputError
@@ -24,6 +25,7 @@ __all__ = [
     "AmcGains",
     "AmcTerms",
     "ArmController",
+    "FusedRun",
     "OscController",
     "OscGains",
     "amc_terms",
@@ -53,6 +55,37 @@ class ArmController(abc.ABC):
     def traces(self) -> dict[str, FloatArray]:
         """Per-step internal signals of the last run, each of shape (steps,); none by default."""
         return {}
+
+    def fused_run(self, arm: TwoLinkArm, state: tuple[float, float, float, float],
+                  substeps: int, max_speed: float) -> FusedRun | None:
+        """Run the started task's whole loop, plant included, in one call; None by default.
+
+        :func:`dhm.arm.simulate.simulate` calls this after :meth:`start`; on None it calls
+        :meth:`torque` every step and integrates the plant itself (the generic path).
+
+        Args:
+            arm: The simulated arm.
+            state: Start state (q0, q1, qd0, qd1) [rad, rad/s].
+            substeps: RK4 steps per control period.
+            max_speed: Joint speed that counts as divergence [rad/s].
+        """
+        del arm, state, substeps, max_speed
+        return None
+
+
+class FusedRun(NamedTuple):
+    """A closed-loop run that a controller did in one call (:meth:`ArmController.fused_run`).
+
+    Attributes:
+        states: (q0, q1, qd0, qd1) at each sample [rad, rad/s], shape (N + 1, 4).
+        torques: Torque asked for at each sample [N m], shape (N + 1, 2).
+        diverged_at: -1, or the step k whose integration diverged; then ``states[k + 1]`` is
+            the offending state and later rows are undefined.
+    """
+
+    states: FloatArray
+    torques: FloatArray
+    diverged_at: int
 
 
 def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
@@ -112,6 +145,9 @@ class AmcTerms(NamedTuple):
 def amc_terms(e: npt.ArrayLike, edot: npt.ArrayLike, gains: AmcGains = AmcGains()) -> AmcTerms:
     """Evaluate the AMC law for joint errors e = q - q_d and edot = qd - qd_d (eq. 2-9).
 
+    The arithmetic is :func:`dhm.arm.closed_loop.amc_law` on floats (also the AMC's fused
+    closed loop), so a run and a re-evaluation of its samples agree to the last bit.
+
     Note that eq. 8 is memoryless: F, K and D follow the current errors (the appendix's
     eq. 25 shows the periodic update whose fixed point eq. 8 is), so the "adaptation" is a
     gain schedule on ||eps||, e and edot.
@@ -124,15 +160,14 @@ def amc_terms(e: npt.ArrayLike, edot: npt.ArrayLike, gains: AmcGains = AmcGains(
     Returns:
         The terms of eq. 2-9.
     """
-    e = np.asarray(e, dtype=float).reshape(2)
-    edot = np.asarray(edot, dtype=float).reshape(2)
-    eps = e + gains.beta * edot
-    gamma = gains.a / (1.0 + gains.b * float(eps @ eps))
-    force = eps / gamma
-    stiffness = np.multiply.outer(force, e)  # np.outer without its Python wrapper
-    damping = np.multiply.outer(force, edot)
-    tau = -force - stiffness @ e - damping @ edot
-    return AmcTerms(eps, gamma, force, stiffness, damping, tau)
+    e0, e1 = (float(v) for v in np.asarray(e, dtype=float).reshape(2))
+    ed0, ed1 = (float(v) for v in np.asarray(edot, dtype=float).reshape(2))
+    f0, f1, k00, k01, k10, k11, d00, d01, d10, d11, gamma, tau0, tau1 = amc_law(
+        e0, e1, ed0, ed1, gains.a, gains.b, gains.beta)
+    beta = gains.beta
+    return AmcTerms(np.array([e0 + beta * ed0, e1 + beta * ed1]), gamma, np.array([f0, f1]),
+                    np.array([[k00, k01], [k10, k11]]), np.array([[d00, d01], [d10, d11]]),
+                    np.array([tau0, tau1]))
 
 
 class AmcController(ArmController):
@@ -144,16 +179,26 @@ class AmcController(ArmController):
 
     name = "amc"
 
-    def __init__(self, gains: AmcGains = AmcGains()) -> None:
+    def __init__(self, gains: AmcGains = AmcGains(), *, fused: bool = True) -> None:
+        """Args: gains: a, b, beta. fused: run the loop in :meth:`fused_run` (False: per step).
+
+        With ``fused`` and numba installed, the compiled loop is loaded (or compiled, once per
+        machine, into numba's cache) here, so its start-up never counts in a run's time.
+        """
         self.gains = gains
+        self.fused = fused
         self._task: ArmTask | None = None
         self._log: dict[str, list[float]] = {}
+        self._fused_traces: dict[str, FloatArray] | None = None
+        if fused:
+            compiled_amc_loop()
 
     def start(self, arm: TwoLinkArm, task: ArmTask) -> None:
         """Keep the joint references of ``task``; the AMC needs no arm model."""
         del arm  # model-free: the point of the AMC
         self._task = task
         self._log = {"k0": [], "d0": [], "f0": [], "gamma": []}
+        self._fused_traces = None
 
     def torque(self, k: int, q: FloatArray, qd: FloatArray) -> FloatArray:
         """Eq. 2 with e = q - q_d(k), edot = qd - qd_d(k)."""
@@ -167,8 +212,46 @@ class AmcController(ArmController):
         self._log["gamma"].append(terms.gamma)
         return terms.tau
 
+    def fused_run(self, arm: TwoLinkArm, state: tuple[float, float, float, float],
+                  substeps: int, max_speed: float) -> FusedRun | None:
+        """The whole loop in :func:`dhm.arm.closed_loop.amc_loop`, compiled when possible.
+
+        The AMC itself uses no model; ``arm`` gives the simulated plant's constants. Returns
+        None when the controller was built with ``fused=False``.
+        """
+        task = self._task
+        if task is None:
+            raise InputError("AmcController.fused_run called before start()")
+        if not self.fused:
+            return None
+        n = task.n_steps
+        plant = (*(float(v) for v in state), *arm.plant_constants)
+        gains = (self.gains.a, self.gains.b, self.gains.beta)
+        compiled = compiled_amc_loop()
+        if compiled is not None:
+            states, torques, traces = np.empty((n + 1, 4)), np.empty((n + 1, 2)), \
+                np.empty((n + 1, 4))
+            diverged_at = compiled(np.ascontiguousarray(task.q_rad, dtype=np.float64),
+                                   np.ascontiguousarray(task.qd_rad_s, dtype=np.float64),
+                                   plant, gains, float(task.dt_s), int(substeps),
+                                   float(max_speed), states, torques, traces)
+        else:
+            rows_s = [[0.0] * 4 for _ in range(n + 1)]
+            rows_t = [[0.0] * 2 for _ in range(n + 1)]
+            rows_x = [[0.0] * 4 for _ in range(n + 1)]
+            diverged_at = amc_loop(task.q_rad.tolist(), task.qd_rad_s.tolist(), plant, gains,
+                                   float(task.dt_s), int(substeps), float(max_speed), rows_s,
+                                   rows_t, rows_x)
+            states, torques, traces = np.array(rows_s), np.array(rows_t), np.array(rows_x)
+        done = n + 1 if diverged_at < 0 else diverged_at + 1
+        self._fused_traces = {name: traces[:done, i].copy()
+                              for i, name in enumerate(("k0", "d0", "f0", "gamma"))}
+        return FusedRun(states, torques, int(diverged_at))
+
     def traces(self) -> dict[str, FloatArray]:
         """k0, d0, f0 and gamma per step of the last run."""
+        if self._fused_traces is not None:
+            return dict(self._fused_traces)
         return {name: np.array(values) for name, values in self._log.items()}
 
 

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
+from dhm.arm.closed_loop import rk4_hold
 from dhm.errors import InputError
 
 __all__ = ["ArmParameters", "TwoLinkArm", "SEED_TABLE_I"]
@@ -110,6 +111,12 @@ class TwoLinkArm:
     # ----------------------------------------------------------------------------------------
     # Kinematics (eq. 21-22)
     # ----------------------------------------------------------------------------------------
+
+    @property
+    def plant_constants(self) -> tuple[float, float, float, float, float]:
+        """The lumped constants (alpha, beta, delta, g0, g1) of the closed form [kg m^2, N m]."""
+        c = self._c
+        return c.alpha, c.beta, c.delta, c.g0, c.g1
 
     @property
     def reach_m(self) -> tuple[float, float]:
@@ -346,66 +353,15 @@ class TwoLinkArm:
                    dt_s: float, substeps: int) -> tuple[float, float, float, float]:
         """Integrate eq. 1 over ``dt_s`` with the torque held, by ``substeps`` RK4 steps.
 
-        The four stages evaluate :meth:`acceleration_scalar` inline, operation for operation
-        (the results are bit-identical to calling it; tests/test_arm_model.py checks), because
-        this is the plant of every closed-loop run and the iLQR's rollouts: the inlining
-        halves its cost in CPython.
+        This is :func:`dhm.arm.closed_loop.rk4_hold` on this arm's constants: the plant of
+        every closed-loop run (also the AMC's compiled loop) and of the iLQR's rollouts. Its
+        four stages evaluate :meth:`acceleration_scalar` inline, operation for operation (the
+        results are bit-identical to calling it; tests/test_arm_model.py checks).
         """
         c = self._c
-        alpha, beta, delta, g0c, g1c = c.alpha, c.beta, c.delta, c.g0, c.g1
-        two_beta = 2.0 * beta
-        grav = bool(g0c)
-        cos, sin = math.cos, math.sin
         q0, q1, v0, v1 = state
-        h = dt_s / substeps
-        half = 0.5 * h
-        h6 = h / 6.0
-        ga = gb = 0.0
-        for _ in range(substeps):
-            # Stage 1 at (q, v).
-            cs, hh = cos(q1), beta * sin(q1)
-            m00, m01 = alpha + two_beta * cs, delta + beta * cs
-            if grav:
-                gb = g1c * cos(q0 + q1)
-                ga = g0c * cos(q0) + gb
-            r0, r1 = t0 + hh * v1 * (2.0 * v0 + v1) - ga, t1 - hh * v0 * v0 - gb
-            det = m00 * delta - m01 * m01
-            a0, a1 = (delta * r0 - m01 * r1) / det, (m00 * r1 - m01 * r0) / det
-            # Stage 2 at (q + h/2 v, w = v + h/2 a).
-            p0, p1, w0, w1 = q0 + half * v0, q1 + half * v1, v0 + half * a0, v1 + half * a1
-            cs, hh = cos(p1), beta * sin(p1)
-            m00, m01 = alpha + two_beta * cs, delta + beta * cs
-            if grav:
-                gb = g1c * cos(p0 + p1)
-                ga = g0c * cos(p0) + gb
-            r0, r1 = t0 + hh * w1 * (2.0 * w0 + w1) - ga, t1 - hh * w0 * w0 - gb
-            det = m00 * delta - m01 * m01
-            b0, b1 = (delta * r0 - m01 * r1) / det, (m00 * r1 - m01 * r0) / det
-            # Stage 3 at (q + h/2 w, x = v + h/2 b).
-            p0, p1, x0, x1 = q0 + half * w0, q1 + half * w1, v0 + half * b0, v1 + half * b1
-            cs, hh = cos(p1), beta * sin(p1)
-            m00, m01 = alpha + two_beta * cs, delta + beta * cs
-            if grav:
-                gb = g1c * cos(p0 + p1)
-                ga = g0c * cos(p0) + gb
-            r0, r1 = t0 + hh * x1 * (2.0 * x0 + x1) - ga, t1 - hh * x0 * x0 - gb
-            det = m00 * delta - m01 * m01
-            e0, e1 = (delta * r0 - m01 * r1) / det, (m00 * r1 - m01 * r0) / det
-            # Stage 4 at (q + h x, y = v + h e).
-            p0, p1, y0, y1 = q0 + h * x0, q1 + h * x1, v0 + h * e0, v1 + h * e1
-            cs, hh = cos(p1), beta * sin(p1)
-            m00, m01 = alpha + two_beta * cs, delta + beta * cs
-            if grav:
-                gb = g1c * cos(p0 + p1)
-                ga = g0c * cos(p0) + gb
-            r0, r1 = t0 + hh * y1 * (2.0 * y0 + y1) - ga, t1 - hh * y0 * y0 - gb
-            det = m00 * delta - m01 * m01
-            d0, d1 = (delta * r0 - m01 * r1) / det, (m00 * r1 - m01 * r0) / det
-            q0 += h6 * (v0 + 2.0 * w0 + 2.0 * x0 + y0)
-            q1 += h6 * (v1 + 2.0 * w1 + 2.0 * x1 + y1)
-            v0 += h6 * (a0 + 2.0 * b0 + 2.0 * e0 + d0)
-            v1 += h6 * (a1 + 2.0 * b1 + 2.0 * e1 + d1)
-        return q0, q1, v0, v1
+        return rk4_hold(q0, q1, v0, v1, t0, t1, c.alpha, c.beta, c.delta, c.g0, c.g1, dt_s,
+                        substeps)
 
     def _rk4_scalar_calls(self, state: tuple[float, float, float, float], t0: float,
                           t1: float, dt_s: float, substeps: int

@@ -4,6 +4,11 @@ Each control period dt the controller reads the joint state, returns a torque, a
 held while the arm (seed 000 eq. 1) is integrated over dt by ``substeps`` RK4 steps. The run
 time RT is the wall time of the whole loop (controller and integration) measured with
 :func:`time.perf_counter`, so the three controllers share the same overhead.
+
+A controller may run the whole loop itself (:meth:`ArmController.fused_run`): the AMC does,
+with the same plant function (:func:`dhm.arm.closed_loop.rk4_hold`) compiled by numba, so its RT
+is that loop's wall time; loading the compiled code happens when the controller is built and is
+not part of RT (as Python's own start-up is not).
 """
 
 from __future__ import annotations
@@ -11,6 +16,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import NoReturn
 
 import numpy as np
 import numpy.typing as npt
@@ -102,9 +108,17 @@ def simulate(arm: TwoLinkArm, task: ArmTask, controller: ArmController, *,
     # Samples are kept as float tuples and become arrays once, after the loop.
     states: list[tuple[float, float, float, float]] = []
     torques: list[tuple[float, float]] = []
-    rk4, dt_s, isfinite = arm.rk4_scalar, task.dt_s, math.isfinite
     start = time.perf_counter()
     controller.start(arm, task)
+    fused = controller.fused_run(arm, state, substeps, MAX_JOINT_SPEED_RAD_S)
+    if fused is not None:
+        rt_s = time.perf_counter() - start
+        if fused.diverged_at >= 0:
+            bad = fused.states[fused.diverged_at + 1]
+            _diverged(controller, task, fused.diverged_at, max(abs(bad[2]), abs(bad[3])))
+        q, qd = fused.states[:, :2].copy(), fused.states[:, 2:].copy()
+        return _run(arm, task, controller, q, qd, fused.torques, rt_s)
+    rk4, dt_s, isfinite = arm.rk4_scalar, task.dt_s, math.isfinite
     for k in range(n + 1):
         states.append(state)
         u = controller.torque(k, np.array(state[:2]), np.array(state[2:]))
@@ -120,16 +134,28 @@ def simulate(arm: TwoLinkArm, task: ArmTask, controller: ArmController, *,
         if not (isfinite(state[0]) and isfinite(state[1]) and isfinite(state[2])
                 and isfinite(state[3]) and isfinite(u0) and isfinite(u1)) \
                 or speed > MAX_JOINT_SPEED_RAD_S:
-            raise SimulationError(
-                f"{controller.name}: the arm diverged at t = {(k + 1) * task.dt_s:.2f} s of task"
-                f" {task.name!r} (joint speed {speed:.3g} rad/s); change the controller gains")
+            _diverged(controller, task, k, speed)
     rt_s = time.perf_counter() - start
+    sampled = np.array(states)
+    q, qd = sampled[:, :2].copy(), sampled[:, 2:].copy()
+    return _run(arm, task, controller, q, qd, np.array(torques), rt_s)
+
+
+def _diverged(controller: ArmController, task: ArmTask, k: int, speed: float) -> NoReturn:
+    """Raise the divergence error of step k (the state after it is bad)."""
+    raise SimulationError(
+        f"{controller.name}: the arm diverged at t = {(k + 1) * task.dt_s:.2f} s of task"
+        f" {task.name!r} (joint speed {speed:.3g} rad/s); change the controller gains")
+
+
+def _run(arm: TwoLinkArm, task: ArmTask, controller: ArmController, q: FloatArray,
+         qd: FloatArray, tau: FloatArray, rt_s: float) -> ArmRun:
+    """Assemble the run from the sampled arrays and the controller's traces."""
+    n = task.n_steps
     traces = {}
     for name, values in controller.traces().items():
         # Pad to one value per sample so every trace lines up with the times.
         padded = np.full(n + 1, np.nan)
         padded[: min(values.size, n + 1)] = values[: n + 1]
         traces[name] = padded
-    sampled = np.array(states)
-    q, qd, tau = sampled[:, :2].copy(), sampled[:, 2:].copy(), np.array(torques)
     return ArmRun(controller.name, task, q, qd, tau, arm.hand_position(q), traces, rt_s)
