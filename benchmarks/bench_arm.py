@@ -10,13 +10,15 @@ times depend on the machine; nothing here is a test.
 First, in the same process (so the ratio does not depend on the machine): the iLQR's fast mode
 (the default) against the reference mode (``IlqrSettings(reference=True)``, the algorithm and
 implementation before issue 15) on the full tasks, with both zetas and the speed-up, and the
-AMC's closed-loop real-time factor (simulated s / wall s, plant included, best of 3).
+AMC's closed-loop real-time factor (simulated s / wall s, plant included, best of 5), compiled
+by numba and, for comparison, interpreted (``DHM_NO_NUMBA=1``, best of 3).
 ``--quick`` prints only that.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import shutil
 from dataclasses import replace
@@ -37,6 +39,7 @@ from dhm.arm import (
     reach8_task,
     simulate,
 )
+from dhm.arm.closed_loop import compiled_amc_loop
 from dhm.arm.report import adaptation_comparison_png
 from dhm.arm.study import ArmScenario, load_arm_file, run_arm_scenario, write_study_outputs
 from dhm.errors import SimulationError
@@ -75,16 +78,42 @@ def compare_ilqr_and_amc() -> None:
               f" {np.mean(ref.traces['iterations']):.2f} | "
               f"{np.mean(fast.traces['iterations']):.2f} |")
     print(f"\nminimum iLQR speed-up: {min(speedups):.1f}\n")
-    print("## AMC closed loop (plant included): real-time factor, best of 3")
-    print("| task | sim time [s] | wall time [s] | real-time factor |")
-    print("|---|---|---|---|")
+    print("## AMC closed loop (plant included): real-time factor, best of 5")
+    print(f"compiled loop: {amc_backend()}")
+    print("| task | sim time [s] | wall compiled [s] | per step [us] | real-time factor | "
+          "interpreted fallback [s] | its real-time factor |")
+    print("|---|---|---|---|---|---|---|")
+    factors = []
     for task_name in TASKS:
         scenario = load_arm_file(ROOT / "scenarios" / f"arm_{task_name}.yaml")
-        wall = min(simulate(scenario.arm, scenario.task, AmcController(scenario.amc),
-                            substeps=scenario.substeps).rt_s for _ in range(3))
-        print(f"| {task_name} | {scenario.task.duration_s:g} | {wall:.4f} | "
-              f"{scenario.task.duration_s / wall:.0f} |")
-    print()
+        wall = amc_wall_s(scenario, 5)
+        os.environ["DHM_NO_NUMBA"] = "1"
+        try:
+            fallback = amc_wall_s(scenario, 3)
+        finally:
+            del os.environ["DHM_NO_NUMBA"]
+        duration = scenario.task.duration_s
+        factors.append(duration / wall)
+        print(f"| {task_name} | {duration:g} | {wall:.5f} | "
+              f"{1e6 * wall / scenario.task.n_steps:.2f} | {factors[-1]:.0f} | "
+              f"{fallback:.4f} | {duration / fallback:.0f} |")
+    print(f"\nminimum AMC real-time factor: {min(factors):.0f}\n")
+
+
+def amc_backend() -> str:
+    """Which AMC loop runs: numba's compiled one (with its version) or the interpreted one."""
+    if compiled_amc_loop() is None:
+        return "no (numba missing or DHM_NO_NUMBA set): interpreted"
+    import numba
+
+    return f"yes, numba {numba.__version__}"
+
+
+def amc_wall_s(scenario: ArmScenario, repeats: int) -> float:
+    """Best wall time of ``repeats`` AMC closed-loop runs of ``scenario`` [s]."""
+    controller = AmcController(scenario.amc)
+    return min(simulate(scenario.arm, scenario.task, controller,
+                        substeps=scenario.substeps).rt_s for _ in range(repeats))
 
 
 def replan_sweep() -> None:
