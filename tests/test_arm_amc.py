@@ -181,3 +181,20 @@ def test_amc_closed_loop_runs_at_least_1000x_real_time():
     controller = AmcController()
     wall_s = min(simulate(arm, task, controller).rt_s for _ in range(5))
     assert task.duration_s / wall_s >= 1000.0
+
+
+@pytest.mark.parametrize("speed", [1e3, 1e100, 1e300])
+def test_overflowing_starts_are_a_divergence_on_every_path(monkeypatch, speed):
+    # 1e100 rad/s: tau overflows and CPython's RK4 meets math.cos(inf) (compiled code: nan);
+    # 1e300: ||eps||^2 overflows and gamma would be 0. Every path reports the same divergence.
+    arm = TwoLinkArm()
+    task = reach8_task(arm).truncated(0.5)
+    messages = set()
+    for fused, no_numba in ((True, "0"), (True, "1"), (False, "0")):
+        with monkeypatch.context() as patch, pytest.raises(SimulationError) as info:
+            patch.setenv("DHM_NO_NUMBA", no_numba)
+            simulate(arm, task, AmcController(fused=fused),
+                     start_state=(task.q_rad[0], [speed, 0.0]))
+        messages.add(str(info.value))
+    assert len(messages) == 1
+    assert "t = 0.01 s" in messages.pop()

@@ -26,12 +26,12 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["amc_law", "amc_loop", "compiled_amc_loop", "rk4_hold"]
+__all__ = ["AmcLoopRun", "amc_law", "amc_loop", "compiled_amc_loop", "rk4_hold", "run_amc_loop"]
 
 FloatArray = npt.NDArray[np.float64]
 #: A table indexed x[k][j]: a 2-D float array or a list of float lists.
@@ -119,6 +119,8 @@ def amc_law(e0: float, e1: float, ed0: float, ed1: float, a: float, b: float, be
     """
     eps0, eps1 = e0 + beta * ed0, e1 + beta * ed1  # eq. 3: eps = e + beta edot
     gamma = a / (1.0 + b * (eps0 * eps0 + eps1 * eps1))  # eq. 9
+    if gamma == 0.0:  # ||eps||^2 overflowed: F is not finite, and the run reports divergence
+        gamma = math.nan
     f0, f1 = eps0 / gamma, eps1 / gamma  # eq. 8: F = eps / gamma
     k00, k01, k10, k11 = f0 * e0, f0 * e1, f1 * e0, f1 * e1  # eq. 8: K = F e^T
     d00, d01, d10, d11 = f0 * ed0, f0 * ed1, f1 * ed0, f1 * ed1  # eq. 8: D = F edot^T
@@ -153,6 +155,10 @@ def amc_loop(q_ref: Rows, qd_ref: Rows, plant: tuple[float, ...], gains: tuple[f
 
     Returns:
         -1 when the run completed, else the step k whose integration diverged.
+
+    Raises:
+        ValueError: In CPython only, when a sub-step reaches an infinite angle (math.cos(inf));
+            compiled code gets nan instead. :func:`run_amc_loop` turns both into a divergence.
     """
     n = len(q_ref) - 1
     a, b, beta = gains
@@ -169,11 +175,8 @@ def amc_loop(q_ref: Rows, qd_ref: Rows, plant: tuple[float, ...], gains: tuple[f
         row[0], row[1], row[2], row[3] = k00, d00, f0, gamma
         if k == n:
             break
-        try:
-            q0, q1, v0, v1 = rk4_hold(q0, q1, v0, v1, u0, u1, alpha, mbeta, delta, g0c, g1c,
-                                      dt_s, substeps)
-        except Exception:  # noqa: BLE001 - CPython's math.cos(inf) in a sub-step; numba: nan
-            q0 = q1 = v0 = v1 = math.nan
+        q0, q1, v0, v1 = rk4_hold(q0, q1, v0, v1, u0, u1, alpha, mbeta, delta, g0c, g1c,
+                                  dt_s, substeps)
         if not (math.isfinite(q0) and math.isfinite(q1) and math.isfinite(v0)
                 and math.isfinite(v1) and math.isfinite(u0) and math.isfinite(u1)) \
                 or max(abs(v0), abs(v1)) > max_speed:
@@ -181,6 +184,50 @@ def amc_loop(q_ref: Rows, qd_ref: Rows, plant: tuple[float, ...], gains: tuple[f
             row[0], row[1], row[2], row[3] = q0, q1, v0, v1
             return k
     return -1
+
+
+class AmcLoopRun(NamedTuple):
+    """The outputs of :func:`amc_loop` as arrays.
+
+    Attributes:
+        states: (q0, q1, qd0, qd1) per sample, shape (N + 1, 4).
+        torques: Torque per sample [N m], shape (N + 1, 2).
+        traces: K[0, 0], D[0, 0], F[0], gamma per sample, shape (N + 1, 4).
+        diverged_at: -1, or the step whose integration diverged (``states[k + 1]`` is bad).
+    """
+
+    states: FloatArray
+    torques: FloatArray
+    traces: FloatArray
+    diverged_at: int
+
+
+def run_amc_loop(q_ref: FloatArray, qd_ref: FloatArray, plant: tuple[float, ...],
+                 gains: tuple[float, ...], dt_s: float, substeps: int,
+                 max_speed: float) -> AmcLoopRun:
+    """:func:`amc_loop` compiled when numba is there (:func:`compiled_amc_loop`), else in CPython.
+
+    Arguments as for :func:`amc_loop`; ``q_ref`` and ``qd_ref`` are arrays of shape (N + 1, 2).
+    """
+    n = q_ref.shape[0] - 1
+    compiled = compiled_amc_loop()
+    if compiled is not None:
+        states, torques, traces = np.empty((n + 1, 4)), np.empty((n + 1, 2)), \
+            np.empty((n + 1, 4))
+        k = compiled(np.ascontiguousarray(q_ref, dtype=np.float64),
+                     np.ascontiguousarray(qd_ref, dtype=np.float64), plant, gains,
+                     float(dt_s), int(substeps), float(max_speed), states, torques, traces)
+        return AmcLoopRun(states, torques, traces, int(k))
+    # CPython: lists of floats (arithmetic on numpy scalars would be several times slower).
+    rows_s = [[math.nan] * 4 for _ in range(n + 1)]
+    rows_t = [[0.0] * 2 for _ in range(n + 1)]
+    rows_x = [[0.0] * 4 for _ in range(n + 1)]
+    try:
+        k = amc_loop(q_ref.tolist(), qd_ref.tolist(), plant, gains, float(dt_s), int(substeps),
+                     float(max_speed), rows_s, rows_t, rows_x)
+    except ValueError:  # math.cos(inf) in step k: rows up to k are written, k + 1 stays nan
+        k = sum(1 for row in rows_s if not math.isnan(row[0])) - 1
+    return AmcLoopRun(np.array(rows_s), np.array(rows_t), np.array(rows_x), k)
 
 
 AmcLoop = Callable[..., int]

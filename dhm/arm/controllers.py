@@ -15,7 +15,7 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from dhm.arm.closed_loop import amc_law, amc_loop, compiled_amc_loop
+from dhm.arm.closed_loop import amc_law, compiled_amc_loop, run_amc_loop
 from dhm.arm.model import TwoLinkArm
 from dhm.arm.tasks import ArmTask
 from dhm.errors import InputError
@@ -224,25 +224,11 @@ class AmcController(ArmController):
             raise InputError("AmcController.fused_run called before start()")
         if not self.fused:
             return None
-        n = task.n_steps
         plant = (*(float(v) for v in state), *arm.plant_constants)
         gains = (self.gains.a, self.gains.b, self.gains.beta)
-        compiled = compiled_amc_loop()
-        if compiled is not None:
-            states, torques, traces = np.empty((n + 1, 4)), np.empty((n + 1, 2)), \
-                np.empty((n + 1, 4))
-            diverged_at = compiled(np.ascontiguousarray(task.q_rad, dtype=np.float64),
-                                   np.ascontiguousarray(task.qd_rad_s, dtype=np.float64),
-                                   plant, gains, float(task.dt_s), int(substeps),
-                                   float(max_speed), states, torques, traces)
-        else:
-            rows_s = [[0.0] * 4 for _ in range(n + 1)]
-            rows_t = [[0.0] * 2 for _ in range(n + 1)]
-            rows_x = [[0.0] * 4 for _ in range(n + 1)]
-            diverged_at = amc_loop(task.q_rad.tolist(), task.qd_rad_s.tolist(), plant, gains,
-                                   float(task.dt_s), int(substeps), float(max_speed), rows_s,
-                                   rows_t, rows_x)
-            states, torques, traces = np.array(rows_s), np.array(rows_t), np.array(rows_x)
+        states, torques, traces, diverged_at = run_amc_loop(
+            task.q_rad, task.qd_rad_s, plant, gains, task.dt_s, substeps, max_speed)
+        n = task.n_steps
         done = n + 1 if diverged_at < 0 else diverged_at + 1
         self._fused_traces = {name: traces[:done, i].copy()
                               for i, name in enumerate(("k0", "d0", "f0", "gamma"))}
