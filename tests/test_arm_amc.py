@@ -198,3 +198,24 @@ def test_overflowing_starts_are_a_divergence_on_every_path(monkeypatch, speed):
         messages.add(str(info.value))
     assert len(messages) == 1
     assert "t = 0.01 s" in messages.pop()
+
+
+def test_without_a_writable_cache_the_loop_is_compiled_in_memory(monkeypatch):
+    # numba raises RuntimeError at decoration when no cache directory is writable; the loop
+    # is then built without the cache. A stand-in njit records the calls (no real compile).
+    import numba
+
+    from dhm.arm import closed_loop
+
+    calls = []
+
+    def fake_njit(**options):
+        calls.append(options["cache"])
+        if options["cache"]:
+            raise RuntimeError("cannot cache function 'amc_loop': no locator available")
+        return lambda function: function
+
+    monkeypatch.setattr(closed_loop, "_COMPILED", {})
+    monkeypatch.setattr(numba, "njit", fake_njit)
+    assert closed_loop.compiled_amc_loop() is closed_loop.amc_loop
+    assert calls == [True, False]

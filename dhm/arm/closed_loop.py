@@ -238,21 +238,26 @@ def compiled_amc_loop() -> AmcLoop | None:
     """:func:`amc_loop` compiled by numba (cached on disk), or None without numba.
 
     None as well when the environment sets ``DHM_NO_NUMBA=1``. The first call in a process
-    loads numba and the cached machine code (a compilation only when the cache is cold).
+    loads numba and the cached machine code (a compilation only when the cache is cold). Where
+    numba finds no writable cache directory it compiles in memory, once per process.
     """
     if os.environ.get("DHM_NO_NUMBA", "") not in ("", "0"):
         return None
     if "amc_loop" not in _COMPILED:
         try:
             import numba
+            from numba.extending import register_jitable
         except ImportError:
             _COMPILED["amc_loop"] = None
         else:
-            # rk4_hold and amc_law stay plain Python functions (model.py and controllers.py call
-            # them); numba compiles them inline where compiled code calls them.
-            numba.extending.register_jitable(rk4_hold)
-            numba.extending.register_jitable(amc_law)
-            compiled = numba.njit(cache=True, nogil=True)(amc_loop)
+            # rk4_hold and amc_law stay plain Python functions (model.py and controllers.py
+            # call them); numba compiles them too where compiled code calls them.
+            register_jitable(rk4_hold)
+            register_jitable(amc_law)
+            try:
+                compiled = numba.njit(cache=True, nogil=True)(amc_loop)
+            except RuntimeError:  # "cannot cache function ...: no locator available"
+                compiled = numba.njit(cache=False, nogil=True)(amc_loop)
             _warm_up(compiled)
             _COMPILED["amc_loop"] = compiled
     return _COMPILED["amc_loop"]
