@@ -5,7 +5,7 @@ indexing of preallocated arrays, so CPython runs them as they are (the fallback)
 compiles them unchanged (``njit(cache=True)``, when numba is installed). The closed loop of
 :class:`dhm.arm.controllers.AmcController` is 800 control steps of 10 RK4 sub-steps for an
 8 s task: interpreted, the plant alone costs ~33 us per step (~300x real time at best);
-compiled, the whole loop runs at several 10 000x real time.
+compiled, the whole loop takes ~1.5 us per step (5000-8000x real time here).
 
 * :func:`rk4_hold` integrates seed 000 eq. 1 with the torque held (the closed form of the
   model docstring); :meth:`dhm.arm.model.TwoLinkArm.rk4_scalar` calls it, so the plant of every
