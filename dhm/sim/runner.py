@@ -5,7 +5,11 @@ A :class:`MotionPlan` moves every task reference together between a start and an
 and the posture, CoM, torso and head references follow the same minimum-jerk time profile
 ``s(t) = 10 tau^3 - 15 tau^4 + 6 tau^5`` (seed 001 §6), so the whole body agrees with the hand.
 With two working hands, a plan moves one of them; the other's reference is its pose in the
-reference posture (solved to hold it), so it stays where it was.
+reference posture (solved to hold it), so it stays where it was. A movement through via-points
+can carry a posture at each (``MotionPlan.via``): the body's references then follow the
+minimum-jerk path through them in the tangent space at the start posture, with the hand path's
+passage times (seed 001 §6), so the arm, and the hand orientation read from it, agree with the
+hand path where it bends.
 """
 
 from __future__ import annotations
@@ -13,6 +17,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -20,7 +25,7 @@ import pinocchio as pin
 
 from dhm.control.controller import ControlStep, WholeBodyController
 from dhm.errors import BodyFellError, InputError, SimulationError
-from dhm.planning import HandTrajectory
+from dhm.planning import HandTrajectory, PiecewiseQuintic, minimum_jerk_via_points
 from dhm.sim.world import World
 
 FloatArray = npt.NDArray[np.float64]
@@ -67,6 +72,28 @@ class PoseTargets:
                    state.frames[cfg.torso_frame].rotation, state.frames[cfg.head_frame].rotation)
 
 
+class BodyReference(NamedTuple):
+    """The whole-body references of a motion plan at one time.
+
+    Attributes:
+        q: Posture reference (Pinocchio configuration).
+        v: Its velocity (nv) [rad/s, m/s].
+        a: Its acceleration (nv).
+        com_m: CoM reference [m]; ``com_velocity`` [m/s], ``com_acceleration`` [m/s^2].
+        torso: Torso orientation, angular velocity [rad/s] and acceleration, world axes.
+        head: Head orientation, angular velocity and acceleration, world axes.
+    """
+
+    q: FloatArray
+    v: FloatArray
+    a: FloatArray
+    com_m: FloatArray
+    com_velocity: FloatArray
+    com_acceleration: FloatArray
+    torso: tuple[FloatArray, FloatArray, FloatArray]
+    head: tuple[FloatArray, FloatArray, FloatArray]
+
+
 @dataclass(frozen=True, eq=False)
 class MotionPlan:
     """References for a movement from ``start`` to ``end`` over ``[start_s, start_s + D]``.
@@ -83,6 +110,9 @@ class MotionPlan:
             geodesic between two hand orientations may not be.
         hand_index: Which of the controller's hand tasks ``hand`` drives (0: the first); the
             other hands follow the reference posture.
+        via: Postures the body passes through between ``start`` and ``end`` (solved at the
+            hand path's via-points); empty: the single minimum-jerk profile.
+        via_s: Their passage times from the movement's start [s] (the hand path's knots).
     """
 
     start: PoseTargets
@@ -92,9 +122,18 @@ class MotionPlan:
     duration_s: float
     orientation_from_posture: bool = False
     hand_index: int = 0
+    via: tuple[PoseTargets, ...] = ()
+    via_s: tuple[float, ...] = ()
     #: Constants of the movement, computed at its first period (posture difference, the
     #: torso's and head's rotation vectors): the same every period.
     _constants: dict[str, FloatArray] = field(default_factory=dict, init=False, repr=False)
+    _through: list[PiecewiseQuintic] = field(default_factory=list, init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if len(self.via) != len(self.via_s) or any(
+                not 0.0 < t < self.duration_s for t in self.via_s):
+            raise InputError("a motion plan needs one passage time inside (0, duration_s) per "
+                             f"via posture, got {len(self.via)} postures at {self.via_s}")
 
     def _constant(self, model: pin.Model) -> dict[str, FloatArray]:
         c = self._constants
@@ -105,32 +144,73 @@ class MotionPlan:
             for name, r0, r1 in (("torso", a.torso_rotation, b.torso_rotation),
                                  ("head", a.head_rotation, b.head_rotation)):
                 c[name] = pin.log3(r0.T @ r1)  # rotation vector in r0's axes
+            if self.via:
+                self._through.append(self._via_spline(model))
         return c
 
-    def apply(self, controller: WholeBodyController, t_s: float) -> None:
-        """Set every task reference of ``controller`` for time ``t_s``."""
+    def _via_spline(self, model: pin.Model) -> PiecewiseQuintic:
+        """Minimum jerk through the via postures (seed 001 §6).
+
+        Stacked: the posture difference, CoM offset and the torso's and head's rotation vectors
+        from the start posture.
+        """
+        a = self.start
+
+        def offsets(p: PoseTargets) -> FloatArray:
+            return np.concatenate([pin.difference(model, a.q, p.q), p.com_m - a.com_m,
+                                   pin.log3(a.torso_rotation.T @ p.torso_rotation),
+                                   pin.log3(a.head_rotation.T @ p.head_rotation)])
+
+        points = [np.zeros(model.nv + 9), *(offsets(p) for p in (*self.via, self.end))]
+        return minimum_jerk_via_points(np.array(points), self.duration_s,
+                                       passage_times_s=[0.0, *self.via_s, self.duration_s])
+
+    def body_reference(self, model: pin.Model, t_s: float) -> BodyReference:
+        """The posture, CoM, torso and head references at time ``t_s``."""
+        a = self.start
+        const = self._constant(model)
+        if self._through:
+            tau = min(max(t_s - self.start_s, 0.0), self.duration_s)
+            x, xd, xdd = self._through[0].evaluate(tau)
+            nv = model.nv
+            rotations = []
+            for k, r0 in ((nv + 3, a.torso_rotation), (nv + 6, a.head_rotation)):
+                # The rotation vector's rate stands for the angular velocity (the torso and
+                # head turn little and about nearly one axis).
+                rotations.append((r0 @ pin.exp3(x[k:k + 3]), r0 @ xd[k:k + 3],
+                                  r0 @ xdd[k:k + 3]))
+            return BodyReference(pin.integrate(model, a.q, x[:nv]), xd[:nv], xdd[:nv],
+                                 a.com_m + x[nv:nv + 3], xd[nv:nv + 3], xdd[nv:nv + 3],
+                                 rotations[0], rotations[1])
         d = self.duration_s
         s, ds, dds = minimum_jerk_profile((t_s - self.start_s) / d)
         ds, dds = ds / d, dds / (d * d)
-        a = self.start
-        const = self._constant(controller.model)
         # The whole body moves from posture a to b, the root too (along the SE(3) screw,
         # whose body-frame velocity is constant): the hand orientation read from the reference
         # posture then ends exactly where the next movement's begins. With the root held at
         # a's pose it jumped by the root's rotation at every boundary (11 deg when the body
         # leant into a push; the wrist whipped to 1.5 rad/s, measured).
-        dq = const["dq"]
-        q_ref = pin.integrate(controller.model, a.q, s * dq)  # = pin.interpolate(a, b, s)
-        v_ref = ds * dq
-        controller.posture_task.set_reference(q_ref, v_ref)
-        dc = const["dc"]
-        controller.com_task.set_reference(a.com_m + s * dc, ds * dc, dds * dc)
-        zero = np.zeros(3)
-        for task, r0, log in ((controller.torso_task, a.torso_rotation, const["torso"]),
-                              (controller.head_task, a.head_rotation, const["head"])):
+        dq, dc = const["dq"], const["dc"]
+        turns = []
+        for r0, log in ((a.torso_rotation, const["torso"]), (a.head_rotation, const["head"])):
             w = r0 @ log  # rotation axis*angle in world axes
-            task.set_reference(zero, r0 @ pin.exp3(s * log), np.concatenate([zero, ds * w]),
-                               np.concatenate([zero, dds * w]))
+            turns.append((r0 @ pin.exp3(s * log), ds * w, dds * w))
+        return BodyReference(pin.integrate(model, a.q, s * dq),  # = pin.interpolate(a, b, s)
+                             ds * dq, dds * dq, a.com_m + s * dc, ds * dc, dds * dc,
+                             turns[0], turns[1])
+
+    def apply(self, controller: WholeBodyController, t_s: float) -> None:
+        """Set every task reference of ``controller`` for time ``t_s``."""
+        d = self.duration_s
+        ref = self.body_reference(controller.model, t_s)
+        q_ref, v_ref = ref.q, ref.v
+        controller.posture_task.set_reference(q_ref, v_ref)
+        controller.com_task.set_reference(ref.com_m, ref.com_velocity, ref.com_acceleration)
+        zero = np.zeros(3)
+        for task, (rotation, w, dw) in ((controller.torso_task, ref.torso),
+                                        (controller.head_task, ref.head)):
+            task.set_reference(zero, rotation, np.concatenate([zero, w]),
+                               np.concatenate([zero, dw]))
         if self.hand is not None:
             tau = min(max(t_s - self.start_s, 0.0), d)
             h = self.hand.sample(tau)
@@ -140,14 +220,14 @@ class MotionPlan:
             task = controller.hand_tasks[self.hand_index]
             if self.orientation_from_posture:
                 _, rotation, moving, accelerating = _posture_frame_reference(
-                    controller, task.frame, q_ref, v_ref, dds * dq)
+                    controller, task.frame, q_ref, v_ref, ref.a)
                 twist = np.concatenate([twist[0:3], moving[3:6]])
                 acceleration = np.concatenate([acceleration[0:3], accelerating[3:6]])
             task.set_reference(h.position_m, rotation, twist, acceleration)
         for i, task in enumerate(controller.hand_tasks):
             if i != self.hand_index:
                 task.set_reference(*_posture_frame_reference(controller, task.frame, q_ref,
-                                                             v_ref, dds * dq))
+                                                             v_ref, ref.a))
 
 
 def _posture_frame_reference(controller: WholeBodyController, frame: str, q: FloatArray,
