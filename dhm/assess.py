@@ -147,7 +147,8 @@ def score_run(loaded: LoadedScenario, spec: CycleSpec, run: CycleRun, *,
         peak_mvc_percent={k: _sustained_peak(v) for k, v in mvc.items()},
         iso11226=iso11226_checks(series),
         actions=tuple(ActionTiming(spec.hand_of(s.action), s.action.action, s.action.insert,
-                                   s.start_s, s.duration_s, s.how) for s in run.segments),
+                                   s.start_s, s.duration_s, s.how, s.via_m)
+                     for s in run.segments),
         learning=tuple(LearningPoint(it.iteration, it.pos_error_m, it.rot_error_rad,
                                      it.stiffness_norm, it.torque_norm)
                        for it in run.history.iterations),

@@ -50,6 +50,7 @@ class ActionTiming:
         start_s: Start [s].
         duration_s: Duration [s].
         how: How the duration was found.
+        via_m: The planned hand path's via-points [m], between its start and its end.
     """
 
     hand: str
@@ -58,6 +59,7 @@ class ActionTiming:
     start_s: float
     duration_s: float
     how: str
+    via_m: tuple[tuple[float, float, float], ...] = ()
 
 
 @dataclass(frozen=True, eq=False)

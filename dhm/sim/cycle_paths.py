@@ -128,9 +128,25 @@ _VIA_STEP_M = 0.01
 _VIA_FRACTIONS = tuple(float(x) for x in np.arange(0.1, 0.91, 0.05))
 
 
-def _hand_clears(points: list[FloatArray], fingers: tuple[FloatArray, FloatArray],
-                 fingertip_m: float, boxes: list[tuple[FloatArray, FloatArray]]) -> bool:
-    """The collision check of :func:`reach_vias` along a polyline (60 samples)."""
+def _grown_boxes(start: FloatArray, end: FloatArray, boxes: tuple[BoxSpec, ...]
+                 ) -> list[tuple[FloatArray, FloatArray]]:
+    """The boxes under a movement (top below its higher end), grown by REACH_MARGIN_M."""
+    grown = []
+    for box in boxes:
+        corners = box_corners(box.center_m, box.size_m, box.rpy_deg)
+        if corners[:, 2].max() < max(start[2], end[2]):
+            grown.append((corners.min(axis=0) - REACH_MARGIN_M,
+                          corners.max(axis=0) + REACH_MARGIN_M))
+    return grown
+
+
+def _hand_clears(points: list[FloatArray], fingers: list[FloatArray], fingertip_m: float,
+                 boxes: list[tuple[FloatArray, FloatArray]]) -> bool:
+    """The collision check of :func:`via_candidates` along a polyline (60 samples).
+
+    ``fingers``: the finger direction at each point; in between it turns linearly with the
+    distance along each segment.
+    """
     lengths = np.cumsum([0.0] + [float(np.linalg.norm(b - a))
                                  for a, b in zip(points, points[1:], strict=False)])
     for u in np.linspace(0.0, 1.0, 61):
@@ -138,7 +154,7 @@ def _hand_clears(points: list[FloatArray], fingers: tuple[FloatArray, FloatArray
         k = min(int(np.searchsorted(lengths, d, side="right")) - 1, len(points) - 2)
         w = (d - lengths[k]) / max(lengths[k + 1] - lengths[k], 1e-12)
         palm = points[k] + w * (points[k + 1] - points[k])
-        f = (1.0 - u) * fingers[0] + u * fingers[1]
+        f = (1.0 - w) * fingers[k] + w * fingers[k + 1]
         f /= max(float(np.linalg.norm(f)), 1e-12)
         for s in (0.0, 0.5, 1.0):
             p = palm + s * fingertip_m * f
@@ -147,39 +163,65 @@ def _hand_clears(points: list[FloatArray], fingers: tuple[FloatArray, FloatArray
     return True
 
 
-def reach_vias(start: FloatArray, end: FloatArray, boxes: tuple[BoxSpec, ...],
-               fingers: tuple[FloatArray, FloatArray], fingertip_m: float) -> list[FloatArray]:
-    """The lowest single via-point that lets the hand pass over the boxes under a reach.
+def path_clears(points: list[FloatArray], fingers: list[FloatArray], fingertip_m: float,
+                boxes: tuple[BoxSpec, ...]) -> bool:
+    """Whether the hand passes the boxes under it along ``points``.
+
+    The check of :func:`via_candidates` with the finger direction given at each point (a
+    via-point's from the posture solved there).
+    """
+    pts = [np.asarray(p, dtype=float) for p in points]
+    grown = _grown_boxes(pts[0], pts[-1], boxes)
+    return not grown or _hand_clears(pts, [np.asarray(f, dtype=float) for f in fingers],
+                                     fingertip_m, grown)
+
+
+def via_candidates(start: FloatArray, end: FloatArray, boxes: tuple[BoxSpec, ...],
+                   fingers: tuple[FloatArray, FloatArray], fingertip_m: float
+                   ) -> list[FloatArray] | None:
+    """The lowest single via-points that let the hand pass over the boxes under a reach.
 
     The collision check: the palm moves along the polyline with its finger direction turning
-    linearly from ``fingers[0]`` to ``fingers[1]``; the palm centre, the mid-finger and the
-    finger tip must stay out of every box under the movement (top below its higher end, as in
-    :func:`clearing_path`) grown by :data:`REACH_MARGIN_M`. A straight reach that passes needs
-    no via-point; else, at each 5 % of the way from 10 to 90 %, the via-point is lifted from the
-    straight segment in 1 cm steps until the check passes, and the one with the shortest path
-    is taken (the lowest detour over the obstacle's corner), so the hand rises and goes forward
-    together (docs/validation/postures.md). If no lift up to 0.4 m passes,
-    :func:`clearing_path`'s via-points.
+    linearly from ``fingers[0]`` to ``fingers[1]`` with the distance covered; the palm centre,
+    the mid-finger and the finger tip must stay out of every box under the movement (top below
+    its higher end, as in :func:`clearing_path`) grown by :data:`REACH_MARGIN_M`. At each 5 %
+    of the way from 10 to 90 %, the via-point is lifted from the straight segment in 1 cm
+    steps until the check passes (up to 0.4 m).
+
+    Returns:
+        An empty list when the straight reach passes; else the lowest passing via-point of
+        each fraction that has one, in order along the way; None when none passes.
     """
     start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
-    grown = []
-    for box in boxes:
-        corners = box_corners(box.center_m, box.size_m, box.rpy_deg)
-        if corners[:, 2].max() < max(start[2], end[2]):
-            grown.append((corners.min(axis=0) - REACH_MARGIN_M,
-                          corners.max(axis=0) + REACH_MARGIN_M))
+    grown = _grown_boxes(start, end, boxes)
     f = (np.asarray(fingers[0], dtype=float), np.asarray(fingers[1], dtype=float))
-    if not grown or _hand_clears([start, end], f, fingertip_m, grown):
+    if not grown or _hand_clears([start, end], list(f), fingertip_m, grown):
         return []
-    best: tuple[float, FloatArray] | None = None
+    out: list[FloatArray] = []
     for fraction in _VIA_FRACTIONS:
         for lift in np.arange(_VIA_STEP_M, 0.4 + 1e-9, _VIA_STEP_M):
             via = start + fraction * (end - start) + [0.0, 0.0, lift]
-            if _hand_clears([start, via, end], f, fingertip_m, grown):
-                detour = float(np.linalg.norm(via - start) + np.linalg.norm(end - via))
-                if best is None or detour < best[0] - 1e-9:
-                    best = (detour, via)
+            first, second = np.linalg.norm(via - start), np.linalg.norm(end - via)
+            # Unnormalised, as the turn over the whole path gives it at the via-point.
+            at_via = (second * f[0] + first * f[1]) / (first + second)
+            if _hand_clears([start, via, end], [f[0], at_via, f[1]], fingertip_m, grown):
+                out.append(via)
                 break  # the lowest lift at this fraction
-    if best is not None:
-        return [best[1]]
-    return clearing_path(start, end, boxes)
+    return out or None
+
+
+def reach_vias(start: FloatArray, end: FloatArray, boxes: tuple[BoxSpec, ...],
+               fingers: tuple[FloatArray, FloatArray], fingertip_m: float) -> list[FloatArray]:
+    """The shortest of :func:`via_candidates` (the lowest detour over the obstacle's corner).
+
+    No via-point when the straight reach passes; :func:`clearing_path`'s via-points when no
+    single via-point does.
+    """
+    candidates = via_candidates(start, end, boxes, fingers, fingertip_m)
+    if candidates is None:
+        return clearing_path(start, end, boxes)
+    if not candidates:
+        return []
+    start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
+    detours = [float(np.linalg.norm(v - start) + np.linalg.norm(end - v)) for v in candidates]
+    return [candidates[int(np.argmin(detours))]]

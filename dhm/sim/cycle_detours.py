@@ -1,0 +1,136 @@
+"""The via-point of a free hand movement over an obstacle, and the body's posture there.
+
+A reach from the resting hand to a part on a table, or a return from the panel to rest, has
+to pass over the table's edge. Its hand path goes through a via-point (minimum jerk, seed 001
+§6); the body is posed at that via-point too, so that the whole-body references pass through a
+posture that holds the hand there (``MotionPlan.via``). Interpolated between the end postures
+alone, the reference arm was far from the hand path at the detour, and the hand orientation
+read from it put the wrist on its range limits during the climb over the table's edge (the
+first reach and the returns, measured: docs/validation/postures.md).
+
+Which via-point: of the lowest passing via-point at each fraction of the way
+(:func:`dhm.sim.cycle_paths.via_candidates`), the one whose posture is the least
+uncomfortable (:func:`dhm.control.comfort.comfortable_reach`: the arm's joint discomfort and
+the trunk's lean). The palm's orientation at the via-point is left free, so the comfort task
+sets it (a person lifting a hand over an edge keeps the wrist straight); the posture's finger
+direction is then checked against the obstacle, and a via-point the posed hand would strike
+is dropped.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+import pinocchio as pin
+
+from dhm.body import Skeleton
+from dhm.control.comfort import HandPose, comfortable_reach
+from dhm.control.posture import PostureSolution
+from dhm.errors import ReachError
+from dhm.sim.cycle_paths import clearing_path, path_clears, reach_vias, via_candidates
+from dhm.sim.cycle_spec import BoxSpec
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Detour:
+    """A movement's via-points over an obstacle and the body's postures at them.
+
+    Attributes:
+        vias_m: The via-points [m], in order (empty: the straight path passes).
+        postures: The body's posture at each via-point; empty when they are not posed (none
+            was reached: the movement then interpolates between its end postures alone).
+    """
+
+    vias_m: tuple[FloatArray, ...]
+    postures: tuple[PostureSolution, ...]
+
+
+@dataclass(frozen=True)
+class DetourContext:
+    """What posing a via-point needs: the body, the hand and where the movement starts.
+
+    Attributes:
+        urdf: The body's URDF.
+        skeleton: Its skeleton.
+        model: Its Pinocchio model.
+        hand: ``"r_palm"`` or ``"l_palm"``.
+        start: The posture the movement starts from.
+        hold_hands: The other working palms, held in place.
+        boxes: The workstation boxes.
+        fingertip_m: Palm centre to finger tip [m].
+    """
+
+    urdf: Path
+    skeleton: Skeleton
+    model: pin.Model
+    hand: str
+    start: PostureSolution
+    hold_hands: tuple[str, ...]
+    boxes: tuple[BoxSpec, ...]
+    fingertip_m: float
+
+    def fingers(self, posture: PostureSolution) -> FloatArray:
+        """The finger direction (the palm frame's -z) in ``posture``."""
+        data = self.model.createData()
+        pin.framesForwardKinematics(self.model, data, posture.q)
+        return -data.oMf[self.model.getFrameId(self.hand)].rotation[:, 2]
+
+    def comfortable(self, vias: Sequence[FloatArray], start: PostureSolution | None = None
+                    ) -> tuple[int, PostureSolution]:
+        """The least uncomfortable posture with the palm at one of ``vias`` (free orientation).
+
+        Raises:
+            ReachError: None is reached.
+        """
+        choice = comfortable_reach(self.urdf, self.skeleton, self.model,
+                                   [HandPose(np.asarray(v, dtype=float), None) for v in vias],
+                                   hand=self.hand, start=start or self.start,
+                                   hold_hands=self.hold_hands)
+        return choice.index, choice.solution
+
+
+def plan_detour(ctx: DetourContext, start_m: FloatArray, end_m: FloatArray,
+                fingers: tuple[FloatArray, FloatArray]) -> Detour:
+    """The via-point (or points) that take the hand from ``start_m`` to ``end_m`` over the boxes.
+
+    Args:
+        ctx: The body, hand and start posture.
+        start_m: Where the palm starts [m].
+        end_m: Where the detour leads [m] (a reach's point above the part, the resting hand).
+        fingers: The finger directions at the start and the end.
+    """
+    start, end = np.asarray(start_m, dtype=float), np.asarray(end_m, dtype=float)
+    candidates = via_candidates(start, end, ctx.boxes, fingers, ctx.fingertip_m)
+    if candidates is None:
+        return _posed_in_turn(ctx, clearing_path(start, end, ctx.boxes))
+    if not candidates:
+        return Detour((), ())
+    left = list(candidates)
+    while left:
+        try:
+            i, posture = ctx.comfortable(left)
+        except ReachError:
+            break
+        via = left.pop(i)
+        if path_clears([start, via, end], [fingers[0], ctx.fingers(posture), fingers[1]],
+                       ctx.fingertip_m, ctx.boxes):
+            return Detour((via,), (posture,))
+    # No posed via-point clears the boxes: the shortest detour, not posed.
+    return Detour(tuple(reach_vias(start, end, ctx.boxes, fingers, ctx.fingertip_m)), ())
+
+
+def _posed_in_turn(ctx: DetourContext, vias: list[FloatArray]) -> Detour:
+    """:func:`clearing_path`'s via-points, each posed from the one before."""
+    postures: list[PostureSolution] = []
+    for via in vias:
+        try:
+            postures.append(ctx.comfortable([via], postures[-1] if postures else None)[1])
+        except ReachError:
+            return Detour(tuple(vias), ())
+    return Detour(tuple(vias), tuple(postures))
