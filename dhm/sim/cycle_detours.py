@@ -19,7 +19,6 @@ is dropped.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -81,18 +80,18 @@ class DetourContext:
         pin.framesForwardKinematics(self.model, data, posture.q)
         return -data.oMf[self.model.getFrameId(self.hand)].rotation[:, 2]
 
-    def comfortable(self, vias: Sequence[FloatArray], start: PostureSolution | None = None
-                    ) -> tuple[int, PostureSolution]:
-        """The least uncomfortable posture with the palm at one of ``vias`` (free orientation).
+    def comfortable(self, via: FloatArray, start: PostureSolution | None = None
+                    ) -> tuple[float, PostureSolution]:
+        """The posture with the palm at ``via`` (orientation free) and its discomfort.
 
         Raises:
-            ReachError: None is reached.
+            ReachError: It is not reached.
         """
         choice = comfortable_reach(self.urdf, self.skeleton, self.model,
-                                   [HandPose(np.asarray(v, dtype=float), None) for v in vias],
+                                   [HandPose(np.asarray(via, dtype=float), None)],
                                    hand=self.hand, start=start or self.start,
                                    hold_hands=self.hold_hands)
-        return choice.index, choice.solution
+        return choice.costs[0], choice.solution
 
 
 def plan_detour(ctx: DetourContext, start_m: FloatArray, end_m: FloatArray,
@@ -111,16 +110,18 @@ def plan_detour(ctx: DetourContext, start_m: FloatArray, end_m: FloatArray,
         return _posed_in_turn(ctx, clearing_path(start, end, ctx.boxes))
     if not candidates:
         return Detour((), ())
-    left = list(candidates)
-    while left:
+    solved: list[tuple[float, int, PostureSolution]] = []
+    for i, via in enumerate(candidates):
         try:
-            i, posture = ctx.comfortable(left)
+            cost, posture = ctx.comfortable(via)
         except ReachError:
-            break
-        via = left.pop(i)
-        if path_clears([start, via, end], [fingers[0], ctx.fingers(posture), fingers[1]],
-                       ctx.fingertip_m, ctx.boxes):
-            return Detour((via,), (posture,))
+            continue
+        solved.append((cost, i, posture))
+    for _, i, posture in sorted(solved, key=lambda x: (x[0], x[1])):
+        if path_clears([start, candidates[i], end],
+                       [fingers[0], ctx.fingers(posture), fingers[1]], ctx.fingertip_m,
+                       ctx.boxes):
+            return Detour((candidates[i],), (posture,))
     # No posed via-point clears the boxes: the shortest detour, not posed.
     return Detour(tuple(reach_vias(start, end, ctx.boxes, fingers, ctx.fingertip_m)), ())
 
@@ -130,7 +131,7 @@ def _posed_in_turn(ctx: DetourContext, vias: list[FloatArray]) -> Detour:
     postures: list[PostureSolution] = []
     for via in vias:
         try:
-            postures.append(ctx.comfortable([via], postures[-1] if postures else None)[1])
+            postures.append(ctx.comfortable(via, postures[-1] if postures else None)[1])
         except ReachError:
             return Detour(tuple(vias), ())
     return Detour(tuple(vias), tuple(postures))
