@@ -126,6 +126,9 @@ def clearing_path(start: FloatArray, end: FloatArray, boxes: tuple[BoxSpec, ...]
 REACH_MARGIN_M = 0.03
 _VIA_STEP_M = 0.01
 _VIA_FRACTIONS = tuple(float(x) for x in np.arange(0.1, 0.91, 0.05))
+#: Where along the path the check looks (61 samples) and where along the fingers [-].
+_SAMPLES = np.linspace(0.0, 1.0, 61)
+_ALONG = np.array([0.0, 0.5, 1.0])
 
 
 def _grown_boxes(start: FloatArray, end: FloatArray, boxes: tuple[BoxSpec, ...]
@@ -147,19 +150,20 @@ def _hand_clears(points: list[FloatArray], fingers: list[FloatArray], fingertip_
     ``fingers``: the finger direction at each point; in between it turns linearly with the
     distance along each segment.
     """
-    lengths = np.cumsum([0.0] + [float(np.linalg.norm(b - a))
-                                 for a, b in zip(points, points[1:], strict=False)])
-    for u in np.linspace(0.0, 1.0, 61):
-        d = u * lengths[-1]
-        k = min(int(np.searchsorted(lengths, d, side="right")) - 1, len(points) - 2)
-        w = (d - lengths[k]) / max(lengths[k + 1] - lengths[k], 1e-12)
-        palm = points[k] + w * (points[k + 1] - points[k])
-        f = (1.0 - w) * fingers[k] + w * fingers[k + 1]
-        f /= max(float(np.linalg.norm(f)), 1e-12)
-        for s in (0.0, 0.5, 1.0):
-            p = palm + s * fingertip_m * f
-            if any(np.all(p > lo) and np.all(p < hi) for lo, hi in boxes):
-                return False
+    pts = np.asarray(points, dtype=float)
+    fin = np.asarray(fingers, dtype=float)
+    lengths = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    d = _SAMPLES * lengths[-1]
+    k = np.minimum(np.searchsorted(lengths, d, side="right") - 1, len(pts) - 2)
+    w = ((d - lengths[k]) / np.maximum(lengths[k + 1] - lengths[k], 1e-12))[:, None]
+    palm = pts[k] + w * (pts[k + 1] - pts[k])
+    f = (1.0 - w) * fin[k] + w * fin[k + 1]
+    f /= np.maximum(np.linalg.norm(f, axis=1), 1e-12)[:, None]
+    # Palm centre, mid-finger and finger tip of every sample, against every box at once.
+    probes = (palm[None] + _ALONG[:, None, None] * fingertip_m * f[None]).reshape(-1, 3)
+    for lo, hi in boxes:
+        if np.any(np.all((probes > lo) & (probes < hi), axis=1)):
+            return False
     return True
 
 
