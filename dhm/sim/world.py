@@ -25,55 +25,11 @@ import numpy.typing as npt
 from dhm.body.engines import EngineBridge
 from dhm.body.pybullet_quiet import pb
 from dhm.errors import InputError, UnknownNameError
+from dhm.sim.world_config import SOLE_BOX_LINKS, WorldConfig, configure_engine, make_ground
+
+__all__ = ["ContactPoint", "HandWrench", "VirtualSpring", "World", "WorldConfig"]
 
 FloatArray = npt.NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class WorldConfig:
-    """Simulation settings.
-
-    Attributes:
-        ground_friction: Coulomb friction coefficient of the ground [-].
-        control_dt_s: Control period [s] (seed 001: 10 ms).
-        physics_substeps: PyBullet steps per control period. 4 steps of 2.5 ms: with 1 the
-            feedforward QP fails within a second, with 2 the soles slide 3-14 mm during a
-            reach, with 4 they stay within 0.5 mm (docs/control.md; tested).
-        solver_iterations: PyBullet constraint solver iterations per step. PyBullet's default
-            50: with 20 the feet creep (2.3 mm in 10 s of quiet stance, M95) because static
-            friction is not converged; with 50 they settle by 0.4 mm in the first instants and
-            stay.
-        gravity_m_s2: Gravity magnitude, along -z [m/s^2].
-        internal_substeps: Let one ``stepSimulation`` call make the sub-steps (PyBullet's
-            ``numSubSteps``) while no load acts on the body: the torques then last all the
-            sub-steps, the same trajectory bit for bit as sending them before each (measured)
-            for one Python round trip instead of four. With loads the sub-steps stay explicit,
-            as a virtual spring's force follows the hand between them.
-    """
-
-    ground_friction: float = 0.8
-    control_dt_s: float = 0.01
-    physics_substeps: int = 4
-    solver_iterations: int = 50
-    gravity_m_s2: float = 9.81
-    internal_substeps: bool = True
-
-    @classmethod
-    def reference(cls) -> WorldConfig:
-        """The physics settings before issue 15 (the benchmark's reference)."""
-        return cls(physics_substeps=4, solver_iterations=50, internal_substeps=False)
-
-    def __post_init__(self) -> None:
-        if not self.ground_friction > 0.0:
-            raise InputError(f"ground_friction must be positive, got {self.ground_friction}")
-        if not self.control_dt_s > 0.0 or self.physics_substeps < 1:
-            raise InputError("control_dt_s must be positive and physics_substeps at least 1, got "
-                             f"{self.control_dt_s} and {self.physics_substeps}")
-
-    @property
-    def physics_dt_s(self) -> float:
-        """PyBullet time step [s]."""
-        return self.control_dt_s / self.physics_substeps
 
 
 @dataclass(frozen=True)
@@ -177,11 +133,8 @@ class World:
     def __post_init__(self) -> None:
         c = self.client_id = pb.connect(pb.DIRECT)
         pb.setGravity(0.0, 0.0, -self.config.gravity_m_s2, physicsClientId=c)
-        pb.setPhysicsEngineParameter(fixedTimeStep=self.config.physics_dt_s,
-                                     numSolverIterations=self.config.solver_iterations,
-                                     numSubSteps=0, physicsClientId=c)
-        plane = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=c)
-        self.ground = pb.createMultiBody(0.0, plane, physicsClientId=c)
+        configure_engine(self.config, c)
+        self.ground = make_ground(self.config.ground_shape, c)
         pb.changeDynamics(self.ground, -1, lateralFriction=self.config.ground_friction,
                           physicsClientId=c)
 
@@ -211,6 +164,11 @@ class World:
                             for i in range(n)}
         for i in range(-1, n):
             pb.changeDynamics(bridge.body, i, lateralFriction=1.0, physicsClientId=c)
+        if self.config.ground_links == "soles":
+            for name, i in [("pelvis", -1), *self._link_index.items()]:
+                if name not in SOLE_BOX_LINKS:
+                    pb.setCollisionFilterPair(self.ground, bridge.body, -1, i, 0,
+                                              physicsClientId=c)
         # Frames are massless fixed links; loads go to the massive parent link at the frame's
         # position, which is the same physics.
         model = bridge.model
