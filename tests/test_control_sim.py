@@ -1,5 +1,6 @@
 """The controller standing and reaching under PyBullet physics (F05 and M95 bodies)."""
 
+import ctypes
 from functools import cache
 
 import numpy as np
@@ -43,9 +44,14 @@ def _reach_plan(key):
     return target, goal, hand, duration
 
 
+#: The physics before issue 15: every link against an infinite plane, sequential impulse solver.
+PLANE_GROUND = {"ground_shape": "plane", "ground_links": "all", "constraint_solver": "si"}
+
+
 @cache
-def _reach(key, force_n=0.0, substeps=4):
-    world, ctrl = _setup(key, WorldConfig(physics_substeps=substeps))
+def _reach(key, force_n=0.0, substeps=4, plane_ground=False):
+    world, ctrl = _setup(key, WorldConfig(physics_substeps=substeps,
+                                          **(PLANE_GROUND if plane_ground else {})))
     target, goal, hand, duration = _reach_plan(key)
     plan = MotionPlan(PoseTargets.of(ctrl, standing(*key).q), PoseTargets.of(ctrl, goal.q), hand,
                       START_S, duration)
@@ -118,18 +124,88 @@ def test_out_of_reach_target_is_reported_before_simulation(key):
         reach_posture(urdf, skeleton, far, start=standing(*key))
 
 
-def test_four_physics_substeps_are_needed_for_quiet_feet():
-    """The sub-step choice: with 2 steps of 5 ms the soles slide during the reach."""
+def _sole_motion_m(trace):
+    soles = trace.array("soles_m")
+    return float(np.abs(soles - soles[0]).max())
+
+
+def _hand_rms_m(trace):
+    return float(np.sqrt(np.mean(trace.hand_error_m**2)))
+
+
+def test_four_physics_substeps_track_the_hand_best():
+    """The sub-step choice (docs/control.md): on the box ground 2 steps of 5 ms hold the soles
+    as 4 steps of 2.5 ms do, but the hand tracks its path less well."""
     key = ("male", 95)
     four, _, _ = _reach(key)
-    soles = four.array("soles_m")
-    assert np.abs(soles - soles[0]).max() < 1e-3
+    two, _, _ = _reach(key, substeps=2)
+    assert _sole_motion_m(four) < 0.2e-3 and _sole_motion_m(two) < 1e-3
+    assert _hand_rms_m(four) < 0.95 * _hand_rms_m(two)
+
+
+def test_on_the_plane_two_substeps_let_the_soles_slide():
+    """The plane ground's evidence (before issue 15): 2 sub-steps slide the soles millimetres
+    where 4 hold them within 0.5 mm, and the box ground holds them better still."""
+    key = ("male", 95)
+    four, _, _ = _reach(key, plane_ground=True)
+    assert _sole_motion_m(four) < 1e-3
+    assert _sole_motion_m(four) > 2.0 * _sole_motion_m(_reach(key)[0])
     try:
-        two, _, _ = _reach(key, substeps=2)
+        two, _, _ = _reach(key, substeps=2, plane_ground=True)
     except SimulationError:
         return  # failing outright is a worse outcome still
-    soles = two.array("soles_m")
-    assert np.abs(soles - soles[0]).max() > 2e-3
+    assert _sole_motion_m(two) > 2e-3
+
+
+def test_only_the_sole_boxes_touch_the_ground_at_the_controllers_corners():
+    """Default world: 8 contact points, one under each sole corner the controller assumes
+    (dhm.control.contacts); the toes carry nothing and stay at the ground."""
+    key = ("female", 5)
+    world, ctrl = _setup(key)
+    try:
+        trace = run(world, ctrl, 0.5)
+        contacts = world.contacts()
+        toes = [pb.getAABB(world.human.body, world.link_index(n),
+                           physicsClientId=world.client_id)[0][2] for n in ("r_toes", "l_toes")]
+        q, v = world.human.read_state()
+    finally:
+        world.close()
+    assert len(contacts) == 8 and {c.link for c in contacts} == {"r_foot", "l_foot"}
+    state = ctrl.state(q, v)
+    corners = np.vstack([c.corner_positions_m(state) for c in ctrl.contacts])
+    points = np.array([c.position_m for c in contacts])
+    distance = np.linalg.norm(points[:, None, :2] - corners[None, :, :2], axis=2)
+    assert sorted(distance.argmin(axis=1)) == list(range(8))  # one point per corner
+    assert distance.min(axis=1).max() < 2e-3
+    assert min(toes) > -1e-3
+    weight = state.mass_kg * 9.81
+    assert np.mean(trace.normal_force_n[-20:]) == pytest.approx(weight, rel=0.01)
+
+
+def test_the_plane_ground_gives_a_varying_contact_set():
+    """The reference ground: the manifold against the plane is built point by point, and the
+    toes touch too; the box ground's 8 points are the lever (docs/control.md)."""
+    key = ("female", 5)
+    world, ctrl = _setup(key, WorldConfig(**PLANE_GROUND))
+    counts, links = [], set()
+    try:
+        def count(_k, _step):
+            contacts = world.contacts()
+            counts.append(len(contacts))
+            links.update(c.link for c in contacts)
+        run(world, ctrl, 0.5, record_contacts=False, after_step=count)
+    finally:
+        world.close()
+    assert max(counts) > 8 and min(counts) < max(counts)
+    assert {"r_toes", "l_toes"} <= links
+
+
+def test_choosing_a_constraint_solver_prints_nothing(capfd):
+    """PyBullet announces a solver switch on stdout; the world silences it (JSON output)."""
+    World(WorldConfig(constraint_solver="dantzig")).close()
+    World(WorldConfig(constraint_solver="pgs")).close()
+    ctypes.CDLL(None).fflush(None)
+    assert capfd.readouterr().out == ""
 
 
 @pytest.mark.parametrize("load", [

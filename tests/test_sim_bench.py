@@ -2,9 +2,10 @@
 
 import pytest
 
+from dhm.body import build_skeleton, subject_from_percentile
 from dhm.control.controller import ControllerConfig
 from dhm.errors import InputError
-from dhm.sim.bench import run_benchmark
+from dhm.sim.bench import run_benchmark, run_once
 from dhm.sim.world import WorldConfig
 
 
@@ -26,13 +27,26 @@ def test_both_formulations_run_and_the_ratio_is_theirs(result):
 
 
 def test_the_reduced_formulation_moves_the_body_as_the_reference_does(result):
-    """The same optimum each period: errors and drift agree to far below a millimetre."""
-    current, reference = result.current, result.reference
+    """The same optimum each period: on the reference physics, errors and drift agree to far
+    below a millimetre."""
+    reference = result.reference
     assert reference is not None
+    skeleton = build_skeleton(subject_from_percentile("male", 50))
+    current = run_once(skeleton, ControllerConfig(), WorldConfig.reference(), 1.5)
     assert current.hand_rms_error_m == pytest.approx(reference.hand_rms_error_m, abs=1e-6)
     assert current.com_drift_m == pytest.approx(reference.com_drift_m, abs=1e-6)
     assert current.sole_slip_m == pytest.approx(reference.sole_slip_m, abs=1e-6)
     assert current.sole_slip_m < 1e-3 and current.hand_rms_error_m < 0.01
+
+
+def test_todays_physics_is_no_worse_than_the_reference(result):
+    """Issue 15's condition on the physics settings (WorldConfig): hand error, CoM drift and
+    sole displacement no worse than the reference's (docs/control.md "Physics")."""
+    current, reference = result.current, result.reference
+    assert reference is not None
+    assert current.hand_rms_error_m <= reference.hand_rms_error_m
+    assert current.com_drift_m <= reference.com_drift_m
+    assert current.sole_slip_m < 0.5 * reference.sole_slip_m
 
 
 def test_reference_presets_are_the_settings_before_issue_15():
@@ -40,5 +54,8 @@ def test_reference_presets_are_the_settings_before_issue_15():
     assert ControllerConfig().formulation == "reduced"
     world = WorldConfig.reference()
     assert (world.physics_substeps, world.solver_iterations) == (4, 50)
+    assert (world.constraint_solver, world.ground_links, world.ground_shape) == (
+        "si", "all", "plane")
+    assert not world.internal_substeps
     with pytest.raises(InputError, match="formulation"):
         ControllerConfig(formulation="fast")  # type: ignore[arg-type]
