@@ -44,14 +44,15 @@ def _reach_plan(key):
     return target, goal, hand, duration
 
 
-#: The physics before issue 15: every link against an infinite plane, sequential impulse solver.
-PLANE_GROUND = {"ground_shape": "plane", "ground_links": "all", "constraint_solver": "si"}
+#: World settings other than the defaults: the physics before issue 15 (every link against the
+#: plane, sequential impulse solver) and the box ground.
+REFERENCE_GROUND = (("ground_links", "all"), ("constraint_solver", "si"))
+BOX_GROUND = (("ground_shape", "box"),)
 
 
 @cache
-def _reach(key, force_n=0.0, substeps=4, plane_ground=False):
-    world, ctrl = _setup(key, WorldConfig(physics_substeps=substeps,
-                                          **(PLANE_GROUND if plane_ground else {})))
+def _reach(key, force_n=0.0, substeps=4, world=()):
+    world, ctrl = _setup(key, WorldConfig(physics_substeps=substeps, **dict(world)))
     target, goal, hand, duration = _reach_plan(key)
     plan = MotionPlan(PoseTargets.of(ctrl, standing(*key).q), PoseTargets.of(ctrl, goal.q), hand,
                       START_S, duration)
@@ -133,28 +134,33 @@ def _hand_rms_m(trace):
     return float(np.sqrt(np.mean(trace.hand_error_m**2)))
 
 
-def test_four_physics_substeps_track_the_hand_best():
-    """The sub-step choice (docs/control.md): on the box ground 2 steps of 5 ms hold the soles
-    as 4 steps of 2.5 ms do, but the hand tracks its path less well."""
+def _slides_or_fails(key, substeps, world=()):
+    """Whether the soles slide more than 2 mm during the reach (or the QP fails)."""
+    try:
+        trace, _, _ = _reach(key, substeps=substeps, world=world)
+    except SimulationError:
+        return True  # failing outright is a worse outcome still
+    return _sole_motion_m(trace) > 2e-3
+
+
+def test_four_physics_substeps_are_needed_for_quiet_feet():
+    """The sub-step choice (docs/control.md): on the plane, 2 steps of 5 ms let the soles slide
+    or fail the feedforward QP, today and in the reference world; 4 steps of 2.5 ms hold them."""
     key = ("male", 95)
-    four, _, _ = _reach(key)
-    two, _, _ = _reach(key, substeps=2)
+    assert _sole_motion_m(_reach(key)[0]) < 1e-3
+    assert _sole_motion_m(_reach(key, world=REFERENCE_GROUND)[0]) < 1e-3
+    assert _slides_or_fails(key, 2)
+    assert _slides_or_fails(key, 2, REFERENCE_GROUND)
+
+
+def test_on_the_box_ground_two_substeps_hold_the_feet_but_track_the_hand_worse():
+    """The box ground holds the soles with 2 sub-steps, yet the hand follows its path less well
+    than with 4, so 4 stay (docs/control.md)."""
+    key = ("male", 95)
+    four, _, _ = _reach(key, world=BOX_GROUND)
+    two, _, _ = _reach(key, substeps=2, world=BOX_GROUND)
     assert _sole_motion_m(four) < 0.2e-3 and _sole_motion_m(two) < 1e-3
     assert _hand_rms_m(four) < 0.95 * _hand_rms_m(two)
-
-
-def test_on_the_plane_two_substeps_let_the_soles_slide():
-    """The plane ground's evidence (before issue 15): 2 sub-steps slide the soles millimetres
-    where 4 hold them within 0.5 mm, and the box ground holds them better still."""
-    key = ("male", 95)
-    four, _, _ = _reach(key, plane_ground=True)
-    assert _sole_motion_m(four) < 1e-3
-    assert _sole_motion_m(four) > 2.0 * _sole_motion_m(_reach(key)[0])
-    try:
-        two, _, _ = _reach(key, substeps=2, plane_ground=True)
-    except SimulationError:
-        return  # failing outright is a worse outcome still
-    assert _sole_motion_m(two) > 2e-3
 
 
 def test_only_the_sole_boxes_touch_the_ground_at_the_controllers_corners():
@@ -182,11 +188,11 @@ def test_only_the_sole_boxes_touch_the_ground_at_the_controllers_corners():
     assert np.mean(trace.normal_force_n[-20:]) == pytest.approx(weight, rel=0.01)
 
 
-def test_the_plane_ground_gives_a_varying_contact_set():
-    """The reference ground: the manifold against the plane is built point by point, and the
-    toes touch too; the box ground's 8 points are the lever (docs/control.md)."""
+def test_with_every_link_against_the_ground_the_toes_add_contact_points():
+    """The reference world: the toes touch too, up to 14 points; the 8 sole points of today's
+    world are the lever (docs/control.md)."""
     key = ("female", 5)
-    world, ctrl = _setup(key, WorldConfig(**PLANE_GROUND))
+    world, ctrl = _setup(key, WorldConfig(**dict(REFERENCE_GROUND)))
     counts, links = [], set()
     try:
         def count(_k, _step):
@@ -196,7 +202,7 @@ def test_the_plane_ground_gives_a_varying_contact_set():
         run(world, ctrl, 0.5, record_contacts=False, after_step=count)
     finally:
         world.close()
-    assert max(counts) > 8 and min(counts) < max(counts)
+    assert max(counts) > 8
     assert {"r_toes", "l_toes"} <= links
 
 

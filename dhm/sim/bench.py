@@ -39,6 +39,9 @@ INSERT_SIZE_M = 0.06
 #: Runs of each formulation; the fastest is kept.
 REPEATS = 2
 SOLES = ("r_sole", "l_sole")
+#: The contacts engage during the first periods after the body is placed (the soles move by
+#: about 0.4 mm against the plane then); creep is measured from the end of this time [s].
+ENGAGE_S = 0.1
 
 
 @dataclass(frozen=True)
@@ -56,6 +59,8 @@ class BenchRun:
         hand_rms_error_m: RMS hand position error over the run [m].
         com_drift_m: Largest horizontal CoM distance from its reference [m].
         sole_slip_m: Largest displacement of a sole (PyBullet) from its start [m].
+        sole_creep_m: Largest displacement of a sole from where it was after ``ENGAGE_S``,
+            once the contacts have engaged [m].
         final_hand_error_m: Hand distance to the target at the end [m].
     """
 
@@ -69,6 +74,7 @@ class BenchRun:
     com_drift_m: float
     sole_slip_m: float
     final_hand_error_m: float
+    sole_creep_m: float = 0.0
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready figures."""
@@ -78,6 +84,7 @@ class BenchRun:
             "cpu_realtime_factor": self.cpu_realtime_factor, "steps": self.steps,
             "timings_ms": self.timings_ms, "hand_rms_error_m": self.hand_rms_error_m,
             "com_drift_m": self.com_drift_m, "sole_slip_m": self.sole_slip_m,
+            "sole_creep_m": self.sole_creep_m,
             "final_hand_error_m": self.final_hand_error_m,
         }
 
@@ -172,12 +179,10 @@ def run_once(skeleton: Skeleton, controller_config: ControllerConfig,
         hand = plan_hand_trajectory([s0.position_m, s1.position_m],
                                     [s0.rotation, s1.rotation], reach_s)
         # The soles are read after every period (inside the timed loop, for both settings).
-        soles = np.array([sim.world.frame_position_m(s) for s in SOLES])
-        slips: list[float] = []
+        soles = [np.array([sim.world.frame_position_m(s) for s in SOLES])]
 
         def sole_slip(_k: int, _step: object) -> None:
-            now = np.array([sim.world.frame_position_m(s) for s in SOLES])
-            slips.append(float(np.abs(now - soles).max()))
+            soles.append(np.array([sim.world.frame_position_m(s) for s in SOLES]))
 
         cpu0 = time.process_time()
         trace = run(sim.world, controller, duration_s,
@@ -193,9 +198,16 @@ def run_once(skeleton: Skeleton, controller_config: ControllerConfig,
         timings_ms={k: float(np.mean(v)) for k, v in trace.timings_ms.items()},
         hand_rms_error_m=float(np.sqrt(np.mean(trace.hand_error_m**2))),
         com_drift_m=float(trace.com_drift_m.max()),
-        sole_slip_m=max(slips),
+        sole_slip_m=float(np.abs(np.array(soles[1:]) - soles[0]).max()),
         final_hand_error_m=float(np.linalg.norm(trace.hand_m[-1] - target)),
+        sole_creep_m=_creep_m(np.array(soles[1:]), round(ENGAGE_S / world_config.control_dt_s)),
     )
+
+
+def _creep_m(soles_m: np.ndarray, engaged: int) -> float:
+    """Largest sole displacement after period ``engaged`` from where it was then [m]."""
+    later = soles_m[max(engaged - 1, 0):]
+    return float(np.abs(later - later[0]).max()) if len(later) else 0.0
 
 
 def run_benchmark(solver: str = ControllerConfig.solver, duration_s: float = DURATION_S,

@@ -61,27 +61,28 @@ def make_ground(shape: str, client: int) -> int:
 class WorldConfig:
     """Simulation settings.
 
-    The defaults are issue 15's, chosen on ``dhm-assess bench`` (M50, 5 s: quiet stance and a
-    reach, controller running; M95 alike) against the reference settings (:meth:`reference`),
-    docs/control.md "Physics". Per control period, physics 2.28 ms -> 1.00 ms (thread CPU
-    time, best of 3, same process), with hand RMS error 0.215 -> 0.213 mm, CoM drift 0.443 ->
-    0.436 mm and sole displacement 0.428 -> 0.034 mm. Nearly all of the contact cost is in
-    setting up each contact point's three solver rows over the 44-link chain, so the levers
-    are the number of contact points and of sub-steps, not the iterations.
+    The defaults are issue 15's, chosen on the ``dhm-assess bench`` task (M50, 5 s: quiet
+    stance and a reach) against the reference settings (:meth:`reference`), docs/control.md
+    "Physics". ``World.step`` alone, replaying the bench's torques (best of 6, same process):
+    2.47 ms per period with the reference settings, 0.91 ms with these; closed loop, hand RMS
+    error 0.2153 -> 0.2152 mm, CoM drift 0.443 -> 0.441 mm, sole creep once the contacts have
+    engaged 0.064 -> 0.038 mm. Most of the contact cost is setting up each contact point's
+    solver rows over the 44-link chain, so the levers are the number of contact points and of
+    sub-steps more than the iterations.
 
     Attributes:
         ground_friction: Coulomb friction coefficient of the ground [-].
         control_dt_s: Control period [s] (seed 001: 10 ms).
-        physics_substeps: PyBullet steps per control period. 4 steps of 2.5 ms. Measured with
-            the other defaults: 3 steps give hand RMS 0.221 mm, 2 steps 0.245 mm (0.62 ms of
-            physics), 1 step 0.344 mm, against the reference's 0.215 mm, so 4 stay. Against
-            the ground plane 2 steps let the soles slide 3.3 mm and 1 step failed the
-            feedforward QP within a second (the plane's contact manifold, below).
+        physics_substeps: PyBullet steps per control period. 4 steps of 2.5 ms. With 2 the
+            soles slide 3.3 mm on the bench (most of it as the contacts engage) in the
+            reference world and the feedforward QP fails at 0.04 s in today's; with 1 it
+            fails within a second. On the box ground 2 steps hold the soles (0.1 mm) but the
+            hand tracks worse (RMS 0.245 mm against 0.213 with 4; 3 steps: 0.221), so 4 stay.
         solver_iterations: PyBullet constraint solver iterations per step. PyBullet's default
-            50: with 30 the soles creep 0.09 mm more in 5 s, with 20 the feet creep (2.3 mm
+            50: with 30 the soles move 0.03 mm more in 5 s, with 20 the feet creep (2.3 mm
             in 10 s of quiet stance, M95, SI solver) because static friction is not
-            converged. With the PGS solver the iterations cost little (1 instead of 50: 0.79
-            against 0.87 ms per period), so 50 stay.
+            converged. With the PGS solver the iterations cost little (0.87 ms per period
+            with 30, 0.91 with 50), so 50 stay.
         gravity_m_s2: Gravity magnitude, along -z [m/s^2].
         internal_substeps: Let one ``stepSimulation`` call make the sub-steps (PyBullet's
             ``numSubSteps``) while no load acts on the body: the torques then last all the
@@ -90,20 +91,23 @@ class WorldConfig:
             as a virtual spring's force follows the hand between them.
         constraint_solver: PyBullet's constraint solver: ``"si"`` (sequential impulse, its
             default), ``"pgs"`` (MLCP, projected Gauss-Seidel) or ``"dantzig"`` (MLCP,
-            Dantzig). PGS: physics 1.41 -> 1.00 ms per period against SI, the same figures;
-            Dantzig 1.42 ms.
+            Dantzig). PGS: 1.10 -> 0.91 ms per period against SI, the same hand and CoM
+            figures, the soles 0.01 mm closer; Dantzig is no faster than SI. The MLCP bounds
+            each of the two friction directions separately (a pyramid around the cone): a
+            saturated contact reads up to mu sqrt(2); none saturates in the tested
+            experiments.
         ground_links: Which body links may touch the ground: ``"all"``, or ``"soles"``: the
             two rear-foot boxes only, whose bottom faces are the sole rectangles (heel to
             MTP) of the controller's contact model (``dhm.control.contacts``, four corners per
-            sole). The toes then carry no load, as the controller assumes; with the default
-            posture hold they stay within 0.2 mm of the ground. Halves the contact points
-            (16 -> 8); arms and hands still touch the workstation.
-        ground_shape: ``"plane"`` (an infinite plane) or ``"box"`` (a 40 m x 40 m slab,
-            ``GROUND_BOX_HALF_EXTENTS_M``, top face at z = 0). Against the plane, Bullet
-            builds each box's contact manifold one point per step by perturbation: 4 to 14
-            points in all, at times two per sole, and the soles jump 0.43 mm when the body is
-            placed. Box on box gives the four corners of each sole every step (8 points) and
-            0.03 mm.
+            sole). The toes then carry no load, as the controller assumes, and stay within
+            0.2 mm of the ground. 8 contact points instead of 14 once engaged; with the PGS
+            solver 2.21 -> 0.91 ms per period. Arms and hands still touch the workstation.
+        ground_shape: ``"plane"`` (infinite) or ``"box"`` (a 40 m x 40 m slab,
+            ``GROUND_BOX_HALF_EXTENTS_M``, top face at z = 0). The box costs the same, gives
+            the 8 sole corners from the first step and no 0.4 mm move when the body is placed,
+            but its persistent corner contacts wind up internal friction forces under the
+            reaching foot until a lightly loaded corner saturates (the free-hand learning
+            experiment's balance check fails), so the plane stays.
     """
 
     ground_friction: float = 0.8
@@ -114,7 +118,7 @@ class WorldConfig:
     internal_substeps: bool = True
     constraint_solver: Literal["si", "pgs", "dantzig"] = "pgs"
     ground_links: Literal["all", "soles"] = "soles"
-    ground_shape: Literal["plane", "box"] = "box"
+    ground_shape: Literal["plane", "box"] = "plane"
 
     @classmethod
     def reference(cls) -> WorldConfig:
