@@ -403,7 +403,7 @@ class World:
         """
         assert self.human is not None
         c, body = self.client_id, self.human.body
-        forces = [float(t) for t in joint_torques_nm]
+        forces = np.asarray(joint_torques_nm, dtype=float).tolist()
         internal = self.config.internal_substeps and not self.loads
         self._set_stepping(internal)
         for _ in range(1 if internal else self.config.physics_substeps):
