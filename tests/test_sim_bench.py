@@ -42,13 +42,13 @@ def test_the_reduced_formulation_moves_the_body_as_the_reference_does(result):
 def test_todays_physics_is_no_worse_than_the_reference(result):
     """Issue 15's condition on the physics settings (WorldConfig): hand error, CoM drift and
     sole creep no worse than the reference's (docs/control.md "Physics"). The soles' move
-    while the contacts engage (about 0.4 mm) is the plane's in both, within 0.01 mm."""
+    while the contacts engage (about 0.4 mm) is the plane's in both, within 0.02 mm."""
     current, reference = result.current, result.reference
     assert reference is not None
     assert current.hand_rms_error_m <= reference.hand_rms_error_m
     assert current.com_drift_m <= reference.com_drift_m
     assert current.sole_creep_m <= reference.sole_creep_m
-    assert current.sole_slip_m == pytest.approx(reference.sole_slip_m, abs=1e-5)
+    assert current.sole_slip_m == pytest.approx(reference.sole_slip_m, abs=2e-5)
     assert 0.0 < current.sole_creep_m < current.sole_slip_m
 
 
@@ -60,5 +60,8 @@ def test_reference_presets_are_the_settings_before_issue_15():
     assert (world.constraint_solver, world.ground_links, world.ground_shape) == (
         "si", "all", "plane")
     assert not world.internal_substeps
+    for field in ("constraint_solver", "ground_links", "ground_shape"):
+        with pytest.raises(InputError, match=field):
+            WorldConfig(**{field: "fast"})
     with pytest.raises(InputError, match="formulation"):
         ControllerConfig(formulation="fast")  # type: ignore[arg-type]

@@ -8,6 +8,9 @@ runs every ``control_dt_s`` (10 ms, as in the seed); PyBullet integrates ``physi
 steps in between and, because a PyBullet torque command lasts one step only, the torques and the
 external loads are re-sent before every sub-step.
 
+Which body links touch the ground, the ground's shape and PyBullet's constraint solver are
+``WorldConfig`` settings (``dhm.sim.world_config``, chosen on measurements for issue 15).
+
 Friction: Bullet combines the friction coefficients of the two bodies in contact by
 multiplication, so the body's links get friction 1 and the ground carries the coefficient.
 """

@@ -29,10 +29,17 @@ GROUND_BOX_HALF_EXTENTS_M = (20.0, 20.0, 0.5)
 
 @contextmanager
 def _stdout_silenced() -> Iterator[None]:
-    """File descriptor 1 sent to /dev/null meanwhile (C ``printf`` included, flushed first)."""
+    """File descriptor 1 sent to /dev/null meanwhile (C ``printf`` included, flushed first).
+
+    Without a file descriptor 1 to save (a closed stdout), nothing is redirected.
+    """
     sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+    except OSError:
+        yield
+        return
     libc = ctypes.CDLL(None)
-    saved = os.dup(1)
     try:
         devnull = os.open(os.devnull, os.O_WRONLY)
         try:
@@ -64,11 +71,11 @@ class WorldConfig:
     The defaults are issue 15's, chosen on the ``dhm-assess bench`` task (M50, 5 s: quiet
     stance and a reach) against the reference settings (:meth:`reference`), docs/control.md
     "Physics". ``World.step`` alone, replaying the bench's torques (best of 6, same process):
-    2.47 ms per period with the reference settings, 0.91 ms with these; closed loop, hand RMS
+    2.47 ms per period with the reference settings, 1.10 ms with these; closed loop, hand RMS
     error 0.2153 -> 0.2152 mm, CoM drift 0.443 -> 0.441 mm, sole creep once the contacts have
-    engaged 0.064 -> 0.038 mm. Most of the contact cost is setting up each contact point's
-    solver rows over the 44-link chain, so the levers are the number of contact points and of
-    sub-steps more than the iterations.
+    engaged 0.064 -> 0.038 mm (M95: 0.080 -> 0.032 mm). Most of the contact cost is setting up
+    each contact point's solver rows over the 44-link chain, so the levers are the number of
+    contact points and of sub-steps more than the iterations.
 
     Attributes:
         ground_friction: Coulomb friction coefficient of the ground [-].
@@ -82,7 +89,7 @@ class WorldConfig:
             50: with 30 the soles move 0.03 mm more in 5 s, with 20 the feet creep (2.3 mm
             in 10 s of quiet stance, M95, SI solver) because static friction is not
             converged. With the PGS solver the iterations cost little (0.87 ms per period
-            with 30, 0.91 with 50), so 50 stay.
+            with 30, 0.91 with 50).
         gravity_m_s2: Gravity magnitude, along -z [m/s^2].
         internal_substeps: Let one ``stepSimulation`` call make the sub-steps (PyBullet's
             ``numSubSteps``) while no load acts on the body: the torques then last all the
@@ -91,23 +98,24 @@ class WorldConfig:
             as a virtual spring's force follows the hand between them.
         constraint_solver: PyBullet's constraint solver: ``"si"`` (sequential impulse, its
             default), ``"pgs"`` (MLCP, projected Gauss-Seidel) or ``"dantzig"`` (MLCP,
-            Dantzig). PGS: 1.10 -> 0.91 ms per period against SI, the same hand and CoM
-            figures, the soles 0.01 mm closer; Dantzig is no faster than SI. The MLCP bounds
-            each of the two friction directions separately (a pyramid around the cone): a
-            saturated contact reads up to mu sqrt(2); none saturates in the tested
-            experiments.
+            Dantzig). SI stays: PGS is faster (0.91 against 1.10 ms per period, the same
+            bench figures) but with 50 iterations it left the overhead-panel scenario's
+            feedforward QP infeasible at t = 14.14 s (with 100 it passes: not converged), and
+            it bounds each friction direction separately (a pyramid around the cone, so a
+            saturated contact reads up to mu sqrt(2)). Dantzig is no faster than SI.
         ground_links: Which body links may touch the ground: ``"all"``, or ``"soles"``: the
             two rear-foot boxes only, whose bottom faces are the sole rectangles (heel to
             MTP) of the controller's contact model (``dhm.control.contacts``, four corners per
-            sole). The toes then carry no load, as the controller assumes, and stay within
-            0.2 mm of the ground. 8 contact points instead of 14 once engaged; with the PGS
-            solver 2.21 -> 0.91 ms per period. Arms and hands still touch the workstation.
+            sole). The toes then carry no load, as the controller assumes, and sink no deeper
+            than with their own contacts (0.8 mm while the contacts engage, 0.02 mm after). 8
+            contact points instead of 14 once engaged: 2.36 -> 1.10 ms per period (SI; PGS
+            2.21 -> 0.91). Arms and hands still touch the workstation.
         ground_shape: ``"plane"`` (infinite) or ``"box"`` (a 40 m x 40 m slab,
-            ``GROUND_BOX_HALF_EXTENTS_M``, top face at z = 0). The box costs the same, gives
-            the 8 sole corners from the first step and no 0.4 mm move when the body is placed,
-            but its persistent corner contacts wind up internal friction forces under the
-            reaching foot until a lightly loaded corner saturates (the free-hand learning
-            experiment's balance check fails), so the plane stays.
+            ``GROUND_BOX_HALF_EXTENTS_M``, top face at z = 0). Measured with PGS: the box
+            costs the same, gives the 8 sole corners from the first step and no 0.4 mm move
+            when the body is placed, but its persistent corner contacts wind up internal
+            friction forces under the reaching foot until a lightly loaded corner saturates
+            (the free-hand learning experiment's balance check fails), so the plane stays.
     """
 
     ground_friction: float = 0.8
@@ -116,7 +124,7 @@ class WorldConfig:
     solver_iterations: int = 50
     gravity_m_s2: float = 9.81
     internal_substeps: bool = True
-    constraint_solver: Literal["si", "pgs", "dantzig"] = "pgs"
+    constraint_solver: Literal["si", "pgs", "dantzig"] = "si"
     ground_links: Literal["all", "soles"] = "soles"
     ground_shape: Literal["plane", "box"] = "plane"
 
@@ -132,6 +140,12 @@ class WorldConfig:
         if not self.control_dt_s > 0.0 or self.physics_substeps < 1:
             raise InputError("control_dt_s must be positive and physics_substeps at least 1, got "
                              f"{self.control_dt_s} and {self.physics_substeps}")
+        for name, allowed in (("constraint_solver", tuple(_SOLVER_TYPES)),
+                              ("ground_links", ("all", "soles")),
+                              ("ground_shape", ("plane", "box"))):
+            if getattr(self, name) not in allowed:
+                raise InputError(f"{name} must be one of {', '.join(allowed)}, got "
+                                 f"{getattr(self, name)!r}")
 
     @property
     def physics_dt_s(self) -> float:
