@@ -1,5 +1,6 @@
 """The controller standing and reaching under PyBullet physics (F05 and M95 bodies)."""
 
+import ctypes
 from functools import cache
 
 import numpy as np
@@ -43,9 +44,15 @@ def _reach_plan(key):
     return target, goal, hand, duration
 
 
+#: World settings other than the defaults: the physics before issue 15 (every link against the
+#: plane, sequential impulse solver) and the box ground.
+REFERENCE_GROUND = (("ground_links", "all"), ("constraint_solver", "si"))
+BOX_GROUND = (("ground_shape", "box"),)
+
+
 @cache
-def _reach(key, force_n=0.0, substeps=4):
-    world, ctrl = _setup(key, WorldConfig(physics_substeps=substeps))
+def _reach(key, force_n=0.0, substeps=4, world=()):
+    world, ctrl = _setup(key, WorldConfig(physics_substeps=substeps, **dict(world)))
     target, goal, hand, duration = _reach_plan(key)
     plan = MotionPlan(PoseTargets.of(ctrl, standing(*key).q), PoseTargets.of(ctrl, goal.q), hand,
                       START_S, duration)
@@ -118,18 +125,93 @@ def test_out_of_reach_target_is_reported_before_simulation(key):
         reach_posture(urdf, skeleton, far, start=standing(*key))
 
 
-def test_four_physics_substeps_are_needed_for_quiet_feet():
-    """The sub-step choice: with 2 steps of 5 ms the soles slide during the reach."""
-    key = ("male", 95)
-    four, _, _ = _reach(key)
-    soles = four.array("soles_m")
-    assert np.abs(soles - soles[0]).max() < 1e-3
+def _sole_motion_m(trace):
+    soles = trace.array("soles_m")
+    return float(np.abs(soles - soles[0]).max())
+
+
+def _hand_rms_m(trace):
+    return float(np.sqrt(np.mean(trace.hand_error_m**2)))
+
+
+def _slides_or_fails(key, substeps, world=()):
+    """Whether the soles slide more than 2 mm during the reach (or the QP fails)."""
     try:
-        two, _, _ = _reach(key, substeps=2)
+        trace, _, _ = _reach(key, substeps=substeps, world=world)
     except SimulationError:
-        return  # failing outright is a worse outcome still
-    soles = two.array("soles_m")
-    assert np.abs(soles - soles[0]).max() > 2e-3
+        return True  # failing outright is a worse outcome still
+    return _sole_motion_m(trace) > 2e-3
+
+
+def test_four_physics_substeps_are_needed_for_quiet_feet():
+    """The sub-step choice (docs/control.md): on the plane, 2 steps of 5 ms let the soles slide
+    or fail the feedforward QP, today and in the reference world; 4 steps of 2.5 ms hold them."""
+    key = ("male", 95)
+    assert _sole_motion_m(_reach(key)[0]) < 1e-3
+    assert _sole_motion_m(_reach(key, world=REFERENCE_GROUND)[0]) < 1e-3
+    assert _slides_or_fails(key, 2)
+    assert _slides_or_fails(key, 2, REFERENCE_GROUND)
+
+
+def test_on_the_box_ground_two_substeps_hold_the_feet_but_track_the_hand_worse():
+    """The box ground holds the soles with 2 sub-steps, yet the hand follows its path less well
+    than with 4, so 4 stay (docs/control.md)."""
+    key = ("male", 95)
+    four, _, _ = _reach(key, world=BOX_GROUND)
+    two, _, _ = _reach(key, substeps=2, world=BOX_GROUND)
+    assert _sole_motion_m(four) < 0.2e-3 and _sole_motion_m(two) < 1e-3
+    assert _hand_rms_m(four) < 0.95 * _hand_rms_m(two)
+
+
+def test_only_the_sole_boxes_touch_the_ground_at_the_controllers_corners():
+    """Default world: 8 contact points, one under each sole corner the controller assumes
+    (dhm.control.contacts); the toes carry nothing and stay at the ground."""
+    key = ("female", 5)
+    world, ctrl = _setup(key)
+    try:
+        trace = run(world, ctrl, 0.5)
+        contacts = world.contacts()
+        toes = [pb.getAABB(world.human.body, world.link_index(n),
+                           physicsClientId=world.client_id)[0][2] for n in ("r_toes", "l_toes")]
+        q, v = world.human.read_state()
+    finally:
+        world.close()
+    assert len(contacts) == 8 and {c.link for c in contacts} == {"r_foot", "l_foot"}
+    state = ctrl.state(q, v)
+    corners = np.vstack([c.corner_positions_m(state) for c in ctrl.contacts])
+    points = np.array([c.position_m for c in contacts])
+    distance = np.linalg.norm(points[:, None, :2] - corners[None, :, :2], axis=2)
+    assert sorted(distance.argmin(axis=1)) == list(range(8))  # one point per corner
+    assert distance.min(axis=1).max() < 2e-3
+    assert min(toes) > -1e-3
+    weight = state.mass_kg * 9.81
+    assert np.mean(trace.normal_force_n[-20:]) == pytest.approx(weight, rel=0.01)
+
+
+def test_with_every_link_against_the_ground_the_toes_add_contact_points():
+    """The reference world: the toes touch too, up to 14 points; the 8 sole points of today's
+    world are the lever (docs/control.md)."""
+    key = ("female", 5)
+    world, ctrl = _setup(key, WorldConfig(**dict(REFERENCE_GROUND)))
+    counts, links = [], set()
+    try:
+        def count(_k, _step):
+            contacts = world.contacts()
+            counts.append(len(contacts))
+            links.update(c.link for c in contacts)
+        run(world, ctrl, 0.5, record_contacts=False, after_step=count)
+    finally:
+        world.close()
+    assert max(counts) > 8
+    assert {"r_toes", "l_toes"} <= links
+
+
+def test_choosing_a_constraint_solver_prints_nothing(capfd):
+    """PyBullet announces a solver switch on stdout; the world silences it (JSON output)."""
+    World(WorldConfig(constraint_solver="dantzig")).close()
+    World(WorldConfig(constraint_solver="pgs")).close()
+    ctypes.CDLL(None).fflush(None)
+    assert capfd.readouterr().out == ""
 
 
 @pytest.mark.parametrize("load", [
