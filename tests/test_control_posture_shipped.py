@@ -181,24 +181,24 @@ def _during(r: Run, actions: tuple[str, ...], after_s: float = 0.0) -> np.ndarra
 
 @pytest.mark.parametrize("name", (*SHIPPED, RAISED))
 def test_the_trunk_stays_upright_or_leans_forward(runs, name):
-    # Issue 14: [-1, 20] deg. Met everywhere but during the returns to rest (the low bin's:
-    # -1.1 deg as the trunk straightens at its end) and at the low bin's pick (below).
+    # Issue 14: [-1, 20] deg. Met everywhere but at the end of the low bin's return to rest
+    # (-1.1 deg as the trunk straightens; its references are upright).
     r = runs[name]
     trunk = r.trunk_deg()
     back = _during(r, ("return",), after_s=0.5)  # and the trunk's recovery after it
     assert float(trunk[~back].min()) >= -1.0
     assert float(trunk.min()) >= -1.5
-    if name != "low_bin_clip":  # the low bin's pick needs a forward lean
-        assert float(trunk.max()) <= 20.0
+    assert float(trunk.max()) <= 20.0
 
 
-def test_the_low_bin_pick_is_where_the_trunk_leans_beyond_20_deg(runs):
-    # The task needs it: the bin's parts lie below the hanging hand.
+def test_the_low_bin_picks_lean_the_trunk_forward_within_the_acceptable_zone(runs):
+    # The bin's parts lie below the hanging hand, 0.38 m ahead: the trunk leans (30.6 deg
+    # before the posture solver's 18 deg ceiling), in the picks only.
     r = runs["low_bin_clip"]
     trunk = r.trunk_deg()
-    lean = trunk > 20.0
+    lean = trunk > 12.0
     assert lean.any() and np.all(_during(r, ("reach", "grasp", "move"))[lean])
-    assert float(trunk.max()) < 50.0
+    assert float(trunk.max()) <= 20.0
 
 
 def test_iso11226_findings_state_their_zone_tolerance(runs):
