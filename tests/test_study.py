@@ -236,3 +236,14 @@ def test_worst_case_posture_is_stored_and_drawn(one_worker: Path) -> None:
         assert np.min(np.linalg.norm(ends - np.asarray(posture["hand_m"]), axis=1)) < 0.05
     with_posture = study_pdf_bytes(doc["records"], "s.yaml", "0" * 64, posture | {"label": "x"})
     assert len(with_posture) > len(study_pdf_bytes(doc["records"], "s.yaml", "0" * 64)) + 5000
+
+
+def test_a_job_of_a_scenario_without_meshes_unpacks_into_a_fresh_folder(tmp_path: Path) -> None:
+    # The low bin and overhead scenarios have boxes only: every study job of theirs failed
+    # with FileNotFoundError when the input folder was created only as a mesh's parent.
+    from dhm.study.job import JobInputs
+
+    scenario = Path(__file__).resolve().parents[1] / "scenarios" / "low_bin_clip.yaml"
+    inputs = JobInputs.read(scenario, "0" * 64, ())
+    path = inputs.unpack(tmp_path / "job" / "input")
+    assert path.read_bytes() == scenario.read_bytes()

@@ -105,6 +105,8 @@ class JobInputs:
 
     def unpack(self, folder: Path) -> Path:
         """Write the scenario and its files under ``folder``; return the scenario's path."""
+        # Created here: a scenario without meshes has no file whose parent would create it.
+        folder.mkdir(parents=True, exist_ok=True)
         for rel, data in self.files:
             path = folder / rel
             path.parent.mkdir(parents=True, exist_ok=True)
