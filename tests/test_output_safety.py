@@ -23,6 +23,13 @@ SCENARIO = REPO / "scenarios" / "instrument_panel_clip.yaml"
 CLI = [sys.executable, "-m", "dhm.cli"]
 
 
+def _as_from_a_terminal() -> None:
+    # A run started from a terminal has Ctrl-C's default disposition; a test session started
+    # as a background job of a non-interactive shell ignores SIGINT, and its children would
+    # inherit that (POSIX), so the child restores the default before it starts.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _tree_digest(folder: Path) -> dict[str, str]:
     return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
             for p in sorted(folder.rglob("*")) if p.is_file()}
@@ -111,7 +118,7 @@ def test_a_signal_ends_a_run_with_one_line_and_no_partial_output(workdir, sig, c
     before = _tree_digest(out)
     proc = subprocess.Popen([*CLI, SCENARIO.name, "-o", "out", "--force", "--iterations", "1"],
                             cwd=workdir, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+                            text=True, preexec_fn=_as_from_a_terminal)
     # The run is under way once its temporary sibling folder exists and the body is built.
     assert _wait_for(lambda: any((p / "body").exists() for p in workdir.glob(".out-tmp-*")), 60)
     time.sleep(0.5)
@@ -128,7 +135,7 @@ def test_a_signal_stops_a_two_worker_study_and_its_workers(workdir, sig):
     proc = subprocess.Popen([*CLI, "study", SCENARIO.name, "-o", "st", "--workers", "2",
                              "--iterations", "1", "--population", "female:p50,male:p50"],
                             cwd=workdir, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+                            text=True, preexec_fn=_as_from_a_terminal)
     parent = psutil.Process(proc.pid)
 
     def two_jobs_running() -> bool:
