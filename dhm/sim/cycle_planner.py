@@ -33,13 +33,13 @@ from dhm.control.posture import PostureSolution, reach_posture
 from dhm.control.state import FrameState
 from dhm.errors import InputError
 from dhm.planning import movement_time, plan_hand_trajectory
-from dhm.sim.cycle_detours import DetourContext, plan_detour
 from dhm.sim.cycle_loads import Clip, ClipPush, HeldPart
 from dhm.sim.cycle_paths import (
     clearing_path,
     fitts_angle_deg,
     hand_rotation,
     horizontal_direction,
+    reach_vias,
 )
 from dhm.sim.cycle_spec import (
     ACTIONS,
@@ -240,10 +240,9 @@ class CyclePlanner:
         # over the table edge.
         above = pick + [0.0, 0.0, APPROACH_M]
         fingers = (-self._palm(self.posture, frame).rotation[:, 2], -rot[:, 2])
-        detour = plan_detour(self._detour_context(frame), hand, above, fingers)
-        self._go(frame, [hand, *detour.vias_m, above, pick], insert.size_m, action,
-                 f"3D Fitts law over the path, target {insert.size_m * 100:.1f} cm", rot,
-                 via_postures=detour.postures)
+        vias = reach_vias(hand, above, self.spec.boxes, fingers, self.fingertip_m)
+        self._go(frame, [hand, *vias, above, pick], insert.size_m, action,
+                 f"3D Fitts law over the path, target {insert.size_m * 100:.1f} cm", rot)
 
     def grasp(self, frame: str, action: ActionSpec, insert: InsertSpec) -> None:
         """Take the part where the hand is: it is carried from here, at this grip."""
@@ -324,37 +323,28 @@ class CyclePlanner:
 
         Back to the standing posture itself when no other hand is at work: a posture solved
         from the last one would keep that arm's rotation and end near the straight, singular
-        arm (measured). While the other hand works, the arm alone goes back to its standing
-        angles (with the arm as it was, male p95 failed in trial 2 with that elbow straight and
-        its wrist on its flexion limit).
+        arm (measured). While the other hand works, the arm alone goes back: solved from the
+        current posture with this arm as it stands (with the arm as it was, male p95 failed in
+        trial 2 with that elbow straight and its wrist on its flexion limit).
         """
         hand, rest = self.at[frame], self.rest[frame]
-        rest_rotation = self._palm(self.stand, frame).rotation
-        fingers = (-self._palm(self.posture, frame).rotation[:, 2], -rest_rotation[:, 2])
-        detour = plan_detour(self._detour_context(frame), hand, rest, fingers)
-        # While another hand works, the arm alone drops to its standing angles, the rest of the
-        # body as at the last via posture (or as it stands): solved to put the palm exactly at
-        # its standing place instead, the trunk leant 10-22 deg forward over the other hand's
-        # part on the table and the arm changed branch (shoulder rotation 54 -> 0 deg) in the
-        # detour's last part; the feedforward QP failed (two-handed cycle, measured).
-        before = detour.postures[-1] if detour.postures else self.posture
-        end = self.stand if all(self.resting.values()) else with_arm_of(
-            before, self.stand, frame[0], self.controller.model,
-            arm_joint_names(self.skeleton, frame[0]))
-        self._go(frame, [hand, *detour.vias_m, rest], REST_TARGET_M, action,
-                 f"3D Fitts law over the path, rest zone {REST_TARGET_M * 100:.0f} cm", end=end,
-                 via_postures=detour.postures)
+        end = self.stand if all(self.resting.values()) else reach_posture(
+            self.urdf, self.skeleton, rest, hand=frame,
+            start=with_arm_of(self.posture, self.stand, frame[0], self.controller.model,
+                              arm_joint_names(self.skeleton, frame[0])),
+            target_rotation=self._palm(self.stand, frame).rotation,
+            hold_hands=self._others(frame))
+        fingers = (-self._palm(self.posture, frame).rotation[:, 2],
+                   -self._palm(end, frame).rotation[:, 2])
+        vias = reach_vias(hand, rest, self.spec.boxes, fingers, self.fingertip_m)
+        self._go(frame, [hand, *vias, rest], REST_TARGET_M, action,
+                 f"3D Fitts law over the path, rest zone {REST_TARGET_M * 100:.0f} cm", end=end)
 
     # --- shared steps -----------------------------------------------------------------------
 
     def _palm(self, posture: PostureSolution, frame: str) -> FrameState:
         """``frame``'s pose in ``posture`` (at rest)."""
         return self.controller.state(posture.q, self._zero).frames[frame]
-
-    def _detour_context(self, frame: str) -> DetourContext:
-        return DetourContext(self.urdf, self.skeleton, self.controller.model, frame,
-                             self.posture, self._others(frame), self.spec.boxes,
-                             self.fingertip_m)
 
     def _others(self, frame: str) -> tuple[str, ...]:
         """The other working palms (they keep their place while ``frame`` acts)."""
@@ -427,13 +417,8 @@ class CyclePlanner:
 
     def _go(self, frame: str, points: list[FloatArray], target_size: float,
             action: ActionSpec, how: str, rotation: FloatArray | None = None,
-            end: PostureSolution | None = None, force: FloatArray | None = None,
-            via_postures: tuple[PostureSolution, ...] = ()) -> None:
-        """A Fitts-timed movement through ``points`` to a solved (or given) end posture.
-
-        ``via_postures``: the body's postures at the first via-points (``dhm.sim.
-        cycle_detours``); the movement's references pass through them.
-        """
+            end: PostureSolution | None = None, force: FloatArray | None = None) -> None:
+        """A Fitts-timed movement through ``points`` to a solved (or given) end posture."""
         target = points[-1]
         new = end if end is not None else self._solve(frame, target, rotation, force)
         path = float(sum(np.linalg.norm(b - a) for a, b in zip(points, points[1:],
@@ -442,23 +427,17 @@ class CyclePlanner:
                                  fitts_angle_deg(target - points[0])) / self.spec.pace
         f0, f1 = self._palm(self.posture, frame), self._palm(new, frame)
         # Key poses: the end orientation is the posture solver's; via-points turn the hand in
-        # proportion to the distance covered, so the rotation spreads over the whole movement
-        # (at a posed via-point, the palm's orientation in that posture).
+        # proportion to the distance covered, so the rotation spreads over the whole movement.
         keys = [f0.position_m, *points[1:-1], f1.position_m]
         lengths = np.cumsum([0.0] + [float(np.linalg.norm(b - a))
                                      for a, b in zip(keys, keys[1:], strict=False)])
         turn = pin.log3(f0.rotation.T @ f1.rotation)
         rotations = [f0.rotation @ pin.exp3(turn * (d / lengths[-1])) for d in lengths]
-        for k, posture in enumerate(via_postures):
-            rotations[1 + k] = self._palm(posture, frame).rotation
         traj = plan_hand_trajectory(keys, rotations, duration)
-        n = len(via_postures)
-        self.motions.append(MotionPlan(
-            PoseTargets.of(self.controller, self.posture.q),
-            PoseTargets.of(self.controller, new.q), traj, self.t, duration,
-            orientation_from_posture=True, hand_index=self._index[frame],
-            via=tuple(PoseTargets.of(self.controller, p.q) for p in via_postures),
-            via_s=tuple(float(t) for t in traj.position.knots_s[1:1 + n])))
+        self.motions.append(MotionPlan(PoseTargets.of(self.controller, self.posture.q),
+                                       PoseTargets.of(self.controller, new.q), traj, self.t,
+                                       duration, orientation_from_posture=True,
+                                       hand_index=self._index[frame]))
         self.segments.append(Segment(action, self.t, duration, tuple(target), how,
                                      tuple(tuple(float(x) for x in v) for v in points[1:-1])))
         self.posture, self.at[frame] = new, np.asarray(f1.position_m)
