@@ -164,10 +164,10 @@ def test_on_the_box_ground_two_substeps_hold_the_feet_but_track_the_hand_worse()
 
 
 def test_only_the_sole_boxes_touch_the_ground_at_the_controllers_corners():
-    """Default world: 8 contact points, one under each sole corner the controller assumes
-    (dhm.control.contacts); the toes carry nothing and stay at the ground."""
+    """The soles-only world: 8 contact points, one under each sole corner the controller
+    assumes (dhm.control.contacts); the toes carry nothing and stay at the ground."""
     key = ("female", 5)
-    world, ctrl = _setup(key)
+    world, ctrl = _setup(key, WorldConfig(ground_links="soles"))
     try:
         trace = run(world, ctrl, 0.5)
         contacts = world.contacts()
@@ -189,8 +189,8 @@ def test_only_the_sole_boxes_touch_the_ground_at_the_controllers_corners():
 
 
 def test_with_every_link_against_the_ground_the_toes_add_contact_points():
-    """The reference world: the toes touch too, up to 14 points; the 8 sole points of today's
-    world are the lever (docs/control.md)."""
+    """The reference (and default) world: the toes touch too, up to 14 points; the 8 sole
+    points of the soles-only world are the lever (docs/control.md)."""
     key = ("female", 5)
     world, ctrl = _setup(key, WorldConfig(**dict(REFERENCE_GROUND)))
     counts, links = [], set()

@@ -45,9 +45,10 @@ def test_todays_physics_is_no_worse_than_the_reference(result):
     while the contacts engage (about 0.4 mm) is the plane's in both, within 0.02 mm."""
     current, reference = result.current, result.reference
     assert reference is not None
-    assert current.hand_rms_error_m <= reference.hand_rms_error_m
-    assert current.com_drift_m <= reference.com_drift_m
-    assert current.sole_creep_m <= reference.sole_creep_m
+    # 1 nm: with the same physics the two formulations agree to 1e-15 m either way.
+    assert current.hand_rms_error_m <= reference.hand_rms_error_m + 1e-9
+    assert current.com_drift_m <= reference.com_drift_m + 1e-9
+    assert current.sole_creep_m <= reference.sole_creep_m + 1e-9
     assert current.sole_slip_m == pytest.approx(reference.sole_slip_m, abs=2e-5)
     assert 0.0 < current.sole_creep_m < current.sole_slip_m
 

@@ -109,7 +109,9 @@ class WorldConfig:
             sole). The toes then carry no load, as the controller assumes, and sink no deeper
             than with their own contacts (0.8 mm while the contacts engage, 0.02 mm after). 8
             contact points instead of 14 once engaged: 2.36 -> 1.10 ms per period (SI; PGS
-            2.21 -> 0.91). Arms and hands still touch the workstation.
+            2.21 -> 0.91). Arms and hands still touch the workstation. Not the default: with
+            it the shipped overhead-panel cycle's fifth learning trial failed (feedforward QP
+            infeasible at t = 14.62 s, in its last return; it runs five trials with "all").
         ground_shape: ``"plane"`` (infinite) or ``"box"`` (a 40 m x 40 m slab,
             ``GROUND_BOX_HALF_EXTENTS_M``, top face at z = 0). Measured with PGS: the box
             costs the same, gives the 8 sole corners from the first step and no 0.4 mm move
@@ -125,7 +127,7 @@ class WorldConfig:
     gravity_m_s2: float = 9.81
     internal_substeps: bool = True
     constraint_solver: Literal["si", "pgs", "dantzig"] = "si"
-    ground_links: Literal["all", "soles"] = "soles"
+    ground_links: Literal["all", "soles"] = "all"
     ground_shape: Literal["plane", "box"] = "plane"
 
     @classmethod
