@@ -37,14 +37,14 @@ import pinocchio as pin
 from dhm.assess import assess_scenario
 from dhm.assessment_data import Assessment
 from dhm.body.engines import load_pinocchio
+from dhm.control.comfort import ARM_DOFS
 from dhm.report.pdf_pictures import clip_samples, scene
 from dhm.report.render import png_bytes, render, side_by_side
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ("instrument_panel_clip", "overhead_panel_clip", "low_bin_clip", "two_hand_clip")
 RAISED = "instrument_panel_clip+0.3"
-ARM = ("shoulder_flexion", "shoulder_abduction", "shoulder_rotation", "elbow_flexion",
-       "forearm_pronation", "wrist_flexion", "wrist_deviation")
+ARM = ARM_DOFS  # the working arm's seven dofs, as the comfort search reads them
 ON_LIMIT_DEG = 1.0
 AFTER_RETURN_S = 0.5
 

@@ -18,6 +18,7 @@ from dhm.assess import assess_scenario
 from dhm.body.engines import load_pinocchio
 from dhm.body.segments import PALM_CENTRE_FRACTION
 from dhm.body.skeleton import build_skeleton
+from dhm.control.comfort import ARM_DOFS
 from dhm.scenario.cycle_adapter import cycle_spec_from_scenario
 from dhm.scenario.loader import load_scenario
 from dhm.sim.cycle_paths import reach_vias
@@ -26,8 +27,7 @@ from dhm.sim.cycle_planner import APPROACH_M
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ("instrument_panel_clip", "overhead_panel_clip", "low_bin_clip", "two_hand_clip")
 RAISED = "instrument_panel_clip+0.3"
-ARM = ("shoulder_flexion", "shoulder_abduction", "shoulder_rotation", "elbow_flexion",
-       "forearm_pronation", "wrist_flexion", "wrist_deviation")
+ARM = ARM_DOFS
 ON_LIMIT_DEG = 1.0
 
 
