@@ -422,3 +422,20 @@ def test_pybullet_internal_substeps_follow_the_explicit_ones():
     np.testing.assert_allclose(traces[0].normal_force_n, traces[1].normal_force_n, rtol=1e-6)
     # The body did move (contacts engaging, balance): the comparison is not of a still body.
     assert np.abs(traces[0].array("q")[-1] - traces[0].array("q")[0]).max() > 1e-5
+
+
+def test_a_failed_qp_says_what_the_body_touched_besides_its_feet_and_hands():
+    # A 1.88 m man lifting a clip under a 1.74 m roof panel touched it with his head 0.13 s
+    # before the feedforward QP failed; the error now says so (hands touch parts by design).
+    from dhm.sim.runner import Trace, _touching
+
+    trace = Trace(timings_ms={})
+    for k, links in enumerate([(), ("r_hand",), ("head", "r_hand"), (), ("head",),
+                               ("head", "r_hand", "r_forearm")]):
+        trace.time_s.append(0.01 * k)
+        trace.other_contacts.append(links)
+    assert _touching(trace) == ("; the head in contact since t = 0.04 s, "
+                                "the r forearm in contact since t = 0.05 s")
+    trace.other_contacts[-1] = ("r_hand",)
+    assert _touching(trace) == ""
+    assert _touching(Trace(timings_ms={})) == ""

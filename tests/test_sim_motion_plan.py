@@ -12,6 +12,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from dhm.control.comfort import ARM_DOFS
 from dhm.errors import InputError
 from dhm.sim.runner import MotionPlan, PoseTargets
 from tests.control_fixtures import body, controller, standing, table_target
@@ -85,3 +86,29 @@ def test_a_via_posture_needs_one_passage_time_inside_the_movement(postures, via_
     _, (a, v, b) = postures
     with pytest.raises(InputError, match="passage time"):
         MotionPlan(a, b, None, START_S, D_S, via=(v,), via_s=via_s)
+
+
+def test_a_hand_path_leaves_its_arm_to_the_hand_task_while_the_posture_holds_the_rest(postures):
+    # A reach's arm follows its hand path: its posture rows weigh arm_posture_factor times
+    # less (sqrt on the rows), every other joint as before; a plan without a hand path (a
+    # hold) and the controller's hold() clear it.
+    from dhm.planning.trajectory import plan_hand_trajectory
+
+    ctrl, (a, _, b) = postures
+    state = ctrl.state(a.q, np.zeros(ctrl.model.nv))
+    palm = [ctrl.state(p.q, np.zeros(ctrl.model.nv)).frames["r_palm"] for p in (a, b)]
+    path = plan_hand_trajectory([f.position_m for f in palm], [f.rotation for f in palm], D_S)
+    arm = ctrl.hand_arm_joints[0]
+    names = list(ctrl.model.names)[2:]
+    assert {names[i] for i in np.flatnonzero(arm)} == {f"r_{dof}" for dof in ARM_DOFS}
+    before = np.diag(ctrl.posture_task.compute_jacobian(state)[:, 6:]).copy()
+    MotionPlan(a, b, path, START_S, D_S, arm_posture_factor=0.01).apply(ctrl, START_S + 0.5)
+    during = np.diag(ctrl.posture_task.compute_jacobian(state)[:, 6:])
+    np.testing.assert_allclose(during[arm], 0.1 * before[arm])
+    np.testing.assert_allclose(during[~arm], before[~arm])
+    MotionPlan(a, a, None, START_S, D_S, arm_posture_factor=0.01).apply(ctrl, START_S + 0.5)
+    np.testing.assert_allclose(np.diag(ctrl.posture_task.compute_jacobian(state)[:, 6:]),
+                               before)
+    MotionPlan(a, b, path, START_S, D_S, arm_posture_factor=0.01).apply(ctrl, START_S + 0.5)
+    ctrl.hold(a.q)
+    assert ctrl.posture_task.relief is None

@@ -174,6 +174,16 @@ class PostureTask(Task):
         self.v_ref: FloatArray | None = None
         #: Relative weight of each joint (1 by default): e.g. an idle arm held harder.
         self.joint_weights: FloatArray | None = None
+        #: A further factor on each joint's weight for the current movement only (None: 1),
+        #: e.g. the arm whose hand follows a path (:meth:`relieve`).
+        self.relief: FloatArray | None = None
+
+    def relieve(self, joints: npt.NDArray[np.bool_] | None, factor: float = 1.0) -> None:
+        """Multiply the weights of ``joints`` (a mask over the 39 joints) by ``factor``; None: none."""
+        if joints is None or factor == 1.0:
+            self.relief = None
+            return
+        self.relief = np.where(joints, factor, 1.0)
 
     def set_reference(self, q_ref: FloatArray, v_ref: FloatArray | None = None) -> None:
         """Reference configuration (full nq; the root part is ignored) and joint velocities."""
@@ -181,7 +191,10 @@ class PostureTask(Task):
         self.v_ref = None if v_ref is None else np.asarray(v_ref, dtype=float)
 
     def _row_scale(self, n: int) -> FloatArray:
-        return np.ones(n) if self.joint_weights is None else np.sqrt(self.joint_weights)
+        w = np.ones(n) if self.joint_weights is None else self.joint_weights
+        if self.relief is not None:
+            w = w * self.relief
+        return np.sqrt(w)
 
     def compute_jacobian(self, state: RobotState) -> FloatArray:
         """[0 I] over the joint velocities, rows scaled by the square roots of the weights."""

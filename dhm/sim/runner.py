@@ -113,6 +113,13 @@ class MotionPlan:
         via: Postures the body passes through between ``start`` and ``end`` (solved at the
             hand path's via-points); empty: the single minimum-jerk profile.
         via_s: Their passage times from the movement's start [s] (the hand path's knots).
+        arm_posture_factor: Factor on the posture task's weights of the driven hand's arm
+            while this plan is active (1: unchanged). Where the hand's path leaves the
+            interpolated posture (a detour over a table's edge), the arm's posture reference
+            is 20-40 cm off the hand's; with its full weight the QP turned the trunk to
+            share the difference (the pelvis tipped back 15 deg onto the hip limits and a
+            79 kg woman fell, measured). A small factor leaves that arm to its hand task,
+            the posture only settling its redundancy.
     """
 
     start: PoseTargets
@@ -124,6 +131,7 @@ class MotionPlan:
     hand_index: int = 0
     via: tuple[PoseTargets, ...] = ()
     via_s: tuple[float, ...] = ()
+    arm_posture_factor: float = 1.0
     #: Constants of the movement, computed at its first period (posture difference, the
     #: torso's and head's rotation vectors): the same every period.
     _constants: dict[str, FloatArray] = field(default_factory=dict, init=False, repr=False)
@@ -205,6 +213,9 @@ class MotionPlan:
         ref = self.body_reference(controller.model, t_s)
         q_ref, v_ref = ref.q, ref.v
         controller.posture_task.set_reference(q_ref, v_ref)
+        controller.posture_task.relieve(
+            None if self.hand is None else controller.hand_arm_joints[self.hand_index],
+            self.arm_posture_factor)
         controller.com_task.set_reference(ref.com_m, ref.com_velocity, ref.com_acceleration)
         zero = np.zeros(3)
         for task, (rotation, w, dw) in ((controller.torso_task, ref.torso),
@@ -327,6 +338,26 @@ def check_control_period(world: World, controller: WholeBodyController) -> None:
                          "dhm.sim.setup.controller_for")
 
 
+#: Links whose contacts with parts and fixtures are the task's (grasps, pushes).
+HAND_LINKS = frozenset({"r_hand", "l_hand"})
+
+
+def _touching(trace: Trace) -> str:
+    """``"; the head in contact since t = 3.04 s"``: the links other than the feet and hands
+    touching something (a fixture, a part, the ground) at the last recorded period, if any."""
+    if not trace.other_contacts:
+        return ""
+    last = [link for link in trace.other_contacts[-1] if link not in HAND_LINKS]
+    notes = []
+    for link in last:
+        k = len(trace.other_contacts) - 1
+        while k > 0 and link in trace.other_contacts[k - 1]:
+            k -= 1
+        name = link.replace("_", " ")
+        notes.append(f"the {name} in contact since t = {trace.time_s[k]:.2f} s")
+    return "; " + ", ".join(notes) if notes else ""
+
+
 def run(world: World, controller: WholeBodyController, duration_s: float,
         plans: tuple[MotionPlan, ...] = (), record_contacts: bool = True,
         before_step: Callable[[int, float], None] | None = None,
@@ -367,8 +398,10 @@ def run(world: World, controller: WholeBodyController, duration_s: float,
         try:
             step: ControlStep = controller.compute(q, v)
         except SimulationError as exc:
-            # The same cause (infeasible, solver failed, ...) with the time it happened.
-            raise type(exc)(f"at t = {t:.2f} s: {exc}", exc.problem) from exc
+            # The same cause (infeasible, solver failed, ...) with the time it happened, and
+            # what the body was touching: a head under a roof panel explains the failure.
+            raise type(exc)(f"at t = {t:.2f} s: {exc}{_touching(trace)}",
+                            exc.problem) from exc
         t_phys = time.perf_counter()
         world.step(step.tau)
         t_end = time.perf_counter()
