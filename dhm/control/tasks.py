@@ -179,7 +179,7 @@ class PostureTask(Task):
         self.relief: FloatArray | None = None
 
     def relieve(self, joints: npt.NDArray[np.bool_] | None, factor: float = 1.0) -> None:
-        """Multiply the weights of ``joints`` (a mask over the 39 joints) by ``factor``; None: none."""
+        """Multiply the weights of ``joints`` (a mask over the 39 joints) by ``factor``."""
         if joints is None or factor == 1.0:
             self.relief = None
             return

@@ -343,8 +343,12 @@ HAND_LINKS = frozenset({"r_hand", "l_hand"})
 
 
 def _touching(trace: Trace) -> str:
-    """``"; the head in contact since t = 3.04 s"``: the links other than the feet and hands
-    touching something (a fixture, a part, the ground) at the last recorded period, if any."""
+    """What the body touches besides its feet and hands, for an error message.
+
+    Returns:
+        ``"; the head in contact since t = 3.04 s"`` for each such link in contact (with a
+        fixture, a part or the ground) at the last recorded period; ``""`` if none.
+    """
     if not trace.other_contacts:
         return ""
     last = [link for link in trace.other_contacts[-1] if link not in HAND_LINKS]
