@@ -402,8 +402,7 @@ def run(world: World, controller: WholeBodyController, duration_s: float,
         try:
             step: ControlStep = controller.compute(q, v)
         except SimulationError as exc:
-            # The same cause (infeasible, solver failed, ...) with the time it happened, and
-            # what the body was touching: a head under a roof panel explains the failure.
+            # The same cause with its time and what the body touched (a head under a panel).
             raise type(exc)(f"at t = {t:.2f} s: {exc}{_touching(trace)}",
                             exc.problem) from exc
         t_phys = time.perf_counter()
