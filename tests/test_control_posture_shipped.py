@@ -76,6 +76,14 @@ class Run:
         pin.framesForwardKinematics(self.model, self.data, self.q[k])
         return -self.data.oMf[self.model.getFrameId(f"{side[0]}_palm")].rotation[:, 2]
 
+    def pelvis_deg(self) -> np.ndarray:
+        """The pelvis's forward tilt [deg] (its up axis in the sagittal plane; back < 0)."""
+        out = np.empty(len(self.t))
+        for k, qk in enumerate(self.q):
+            up = pin.Quaternion(qk[3:7]).toRotationMatrix()[:, 2]
+            out[k] = np.degrees(np.arctan2(up[0], up[2]))
+        return out
+
     def trunk_deg(self) -> np.ndarray:
         out = np.empty(len(self.t))
         frame = self.model.getFrameId("thorax")
@@ -199,3 +207,13 @@ def test_the_low_bin_pick_is_where_the_trunk_leans_beyond_20_deg(runs):
 def test_iso11226_findings_state_their_zone_tolerance(runs):
     for f in runs["instrument_panel_clip"].a.iso11226:
         assert f.tolerance_deg == 2.0 and f.rule.endswith("(zone edges +-2 deg)")
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_the_pelvis_does_not_tip_back_while_a_hand_follows_its_path(runs, name):
+    # With the path arm at full posture weight the QP tipped the pelvis back to share the arm's
+    # posture error with the trunk: -14.4 deg in the two-handed cycle (female p50, one trial),
+    # 15-18 deg onto the hip limits for a 1.56 m, 79 kg woman, who fell. Relieved: -11.2.
+    tilt = runs[name].pelvis_deg()
+    assert float(tilt.min()) >= -12.0, float(tilt.min())
+    assert float(tilt.max()) <= 15.0, float(tilt.max())
