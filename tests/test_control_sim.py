@@ -425,7 +425,7 @@ def test_pybullet_internal_substeps_follow_the_explicit_ones():
 
 
 def test_a_failed_qp_says_what_the_body_touched_besides_its_feet_and_hands():
-    # A 1.88 m man lifting a clip under a 1.74 m roof panel touched it with his head 0.13 s
+    # A 1.88 m man lifting a clip under a 1.74 m roof panel touched it with his head 0.01 s
     # before the feedforward QP failed; the error now says so (hands touch parts by design).
     from dhm.sim.runner import Trace, _touching
 

@@ -346,7 +346,7 @@ def _touching(trace: Trace) -> str:
     """What the body touches besides its feet and hands, for an error message.
 
     Returns:
-        ``"; the head in contact since t = 3.04 s"`` for each such link in contact (with a
+        ``"; the head in contact since t = 3.10 s"`` for each such link in contact (with a
         fixture, a part or the ground) at the last recorded period; ``""`` if none.
     """
     if not trace.other_contacts:
