@@ -425,17 +425,19 @@ def test_pybullet_internal_substeps_follow_the_explicit_ones():
 
 
 def test_a_failed_qp_says_what_the_body_touched_besides_its_feet_and_hands():
-    # A 1.88 m man lifting a clip under a 1.74 m roof panel touched it with his head 0.01 s
-    # before the feedforward QP failed; the error now says so (hands touch parts by design).
-    from dhm.sim.runner import Trace, _touching
+    # A 1.88 m man lifting a clip under a 1.74 m roof panel touched it with his head at 3.10 s
+    # and the feedforward QP failed at 3.48 s; the error now says so (hands touch parts by
+    # design, and contacts older than RECENT_CONTACT_S are left out).
+    from dhm.sim.runner import RECENT_CONTACT_S, Trace, _touching
 
     trace = Trace(timings_ms={})
-    for k, links in enumerate([(), ("r_hand",), ("head", "r_hand"), (), ("head",),
-                               ("head", "r_hand", "r_forearm")]):
-        trace.time_s.append(0.01 * k)
+    for k, links in enumerate([("l_knee",), (), ("r_hand",), ("head", "r_hand"), ("head",),
+                               (), ("r_forearm", "r_hand"), ("r_hand",)]):
+        trace.time_s.append(0.1 * k)
         trace.other_contacts.append(links)
-    assert _touching(trace) == ("; the head in contact since t = 0.04 s, "
-                                "the r forearm in contact since t = 0.05 s")
-    trace.other_contacts[-1] = ("r_hand",)
+    assert RECENT_CONTACT_S == 0.5
+    assert _touching(trace) == ("; the head touched something at t = 0.30-0.40 s, "
+                                "the r forearm touched something at t = 0.60-0.60 s")
+    trace.other_contacts[3:7] = [(), (), (), ("r_hand",)]
     assert _touching(trace) == ""
     assert _touching(Trace(timings_ms={})) == ""

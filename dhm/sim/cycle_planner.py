@@ -85,12 +85,14 @@ APPROACH_M = 0.05
 #: zone (assumptions: the clip's capture tolerance, a relaxed hand zone).
 POSITION_TARGET_M = 0.01
 REST_TARGET_M = 0.03
-#: Posture weight factor of the arm whose hand follows a planned path (reach, move,
-#: position, return; :attr:`dhm.sim.runner.MotionPlan.arm_posture_factor`): 1/10 leaves the
-#: arm mostly to its hand task. Measured with one trial per body of family:female:4,male:4:
-#: the two-handed cycle runs for 10 of 10 bodies (was 9: a 1.56 m, 79 kg woman fell at 9.5 s)
-#: and the p50 woman's pelvis pitch spans -11.2..9.9 deg (was -14.4..10); 1/100 tipped a
-#: 1.51 m woman's overhead return (13.75 s).
+#: Posture weight factor of the arm whose hand follows a planned path (move, position,
+#: return; :attr:`dhm.sim.runner.MotionPlan.arm_posture_factor`): 1/10 leaves the arm mostly to
+#: its hand task. Measured with one trial per body of family:female:4,male:4: the two-handed
+#: cycle runs for 10 of 10 bodies (was 9: a 1.56 m, 79 kg woman fell at 9.5 s in a return) and
+#: the p50 woman's pelvis pitch spans -11.2..9.9 deg (was -14.4..10); 1/100 tipped a 1.51 m
+#: woman's overhead return (13.75 s). A reach keeps the full weight: relieved, the first reach
+#: over the table's edge folded the arm further (shoulder extension 41 -> 54 deg) and kept the
+#: wrist longer on its limit (1.9 -> 3.0 % of the instrument panel's cycle).
 PATH_ARM_POSTURE_FACTOR = 0.1
 #: The planner method of each action kind (``return`` is a Python keyword: ``go_back``).
 METHODS: dict[str, str] = {"reach": "reach", "grasp": "grasp", "move": "move",
@@ -445,7 +447,8 @@ class CyclePlanner:
                                        PoseTargets.of(self.controller, new.q), traj, self.t,
                                        duration, orientation_from_posture=True,
                                        hand_index=self._index[frame],
-                                       arm_posture_factor=PATH_ARM_POSTURE_FACTOR))
+                                       arm_posture_factor=1.0 if action.action == "reach"
+                                       else PATH_ARM_POSTURE_FACTOR))
         self.segments.append(Segment(action, self.t, duration, tuple(target), how,
                                      tuple(tuple(float(x) for x in v) for v in points[1:-1])))
         self.posture, self.at[frame] = new, np.asarray(f1.position_m)

@@ -340,25 +340,30 @@ def check_control_period(world: World, controller: WholeBodyController) -> None:
 
 #: Links whose contacts with parts and fixtures are the task's (grasps, pushes).
 HAND_LINKS = frozenset({"r_hand", "l_hand"})
+#: How far back a failure's message looks for such contacts [s].
+RECENT_CONTACT_S = 0.5
 
 
 def _touching(trace: Trace) -> str:
-    """What the body touches besides its feet and hands, for an error message.
+    """What the body touched besides its feet and hands just before a failure.
 
     Returns:
-        ``"; the head in contact since t = 3.10 s"`` for each such link in contact (with a
-        fixture, a part or the ground) at the last recorded period; ``""`` if none.
+        ``"; the head touched something at t = 3.10-3.25 s"`` for each such link in contact
+        (with a fixture, a part or the ground) within the last :data:`RECENT_CONTACT_S` of
+        the trace, its contact's first and last times; ``""`` if none.
     """
-    if not trace.other_contacts:
+    times, seen = trace.time_s, trace.other_contacts
+    if not seen:
         return ""
-    last = [link for link in trace.other_contacts[-1] if link not in HAND_LINKS]
+    recent = [k for k in range(len(seen)) if times[k] >= times[-1] - RECENT_CONTACT_S]
     notes = []
-    for link in last:
-        k = len(trace.other_contacts) - 1
-        while k > 0 and link in trace.other_contacts[k - 1]:
-            k -= 1
+    for link in sorted({x for k in recent for x in seen[k]} - HAND_LINKS):
+        last = max(k for k in recent if link in seen[k])
+        first = last
+        while first > 0 and link in seen[first - 1]:
+            first -= 1
         name = link.replace("_", " ")
-        notes.append(f"the {name} in contact since t = {trace.time_s[k]:.2f} s")
+        notes.append(f"the {name} touched something at t = {times[first]:.2f}-{times[last]:.2f} s")
     return "; " + ", ".join(notes) if notes else ""
 
 
