@@ -425,9 +425,9 @@ def test_pybullet_internal_substeps_follow_the_explicit_ones():
 
 
 def test_a_failed_qp_says_what_the_body_touched_besides_its_feet_and_hands():
-    # A 1.88 m man lifting a clip under a 1.74 m roof panel touched it with his head at 3.10 s
-    # and the feedforward QP failed at 3.48 s; the error now says so (hands touch parts by
-    # design, and contacts older than RECENT_CONTACT_S are left out).
+    # A 1.88 m man lifting a clip under a 1.74 m roof panel touched it with his head at
+    # 3.11-3.18 s and the feedforward QP failed at 3.48 s; the error now says so (hands touch
+    # parts by design, and contacts older than RECENT_CONTACT_S are left out).
     from dhm.sim.runner import RECENT_CONTACT_S, Trace, _touching
 
     trace = Trace(timings_ms={})

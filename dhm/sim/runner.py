@@ -348,7 +348,7 @@ def _touching(trace: Trace) -> str:
     """What the body touched besides its feet and hands just before a failure.
 
     Returns:
-        ``"; the head touched something at t = 3.10-3.25 s"`` for each such link in contact
+        ``"; the head touched something at t = 3.11-3.18 s"`` for each such link in contact
         (with a fixture, a part or the ground) within the last :data:`RECENT_CONTACT_S` of
         the trace, its contact's first and last times; ``""`` if none.
     """
