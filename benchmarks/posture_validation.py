@@ -201,25 +201,24 @@ def main() -> None:
             if args.pictures is not None and not offset:
                 args.pictures.mkdir(parents=True, exist_ok=True)
                 _pictures(a, name, args.pictures)
-    print("| scenario | hand | trunk [deg] | trunk outside returns [deg] | wrist deviation beyond "
-          "OCRA, % of grasp-to-release | forearm > 60 deg, % | OCRA index | PoM (governing) | "
-          "hand error mean / max [mm] |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    _print_table(["scenario", "hand", "trunk [deg]", "trunk outside returns [deg]",
+                  "wrist deviation beyond OCRA, % of grasp-to-release", "forearm > 60 deg, %",
+                  "OCRA index", "PoM (governing)", "hand error mean / max [mm]"], rows,
+                 first=True)
+    _print_table(["scenario", "hand", "on a range limit, % of the cycle (while holding a part)"],
+                 limits)
+    _print_table(["scenario", "hand", "insert", "chord [m]", "largest distance from the chord [m]",
+                  "path / chord", "speed peaks", "peak / mean speed", "time of peak [-]",
+                  "elbow flexion [deg]", "shoulder flexion [deg]"], reaches)
+    _print_table(["scenario", "hand", "beyond OCRA's posture criteria, % of the cycle"], criteria)
+    _print_table(["scenario", "hand", "action", "insert", *ARM], ends)
+
+
+def _print_table(header: list[str], rows: list[str], first: bool = False) -> None:
+    """A Markdown table: the header, its rule and the rows (after a blank line unless first)."""
+    print(("" if first else "\n") + "| " + " | ".join(header) + " |")
+    print("|" + "---|" * len(header))
     print("\n".join(rows))
-    print("\n| scenario | hand | on a range limit, % of the cycle (while holding a part) |")
-    print("|---|---|---|")
-    print("\n".join(limits))
-    print("\n| scenario | hand | insert | chord [m] | largest distance from the chord [m] | "
-          "path / chord | speed peaks | peak / mean speed | time of peak [-] | "
-          "elbow flexion [deg] | shoulder flexion [deg] |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
-    print("\n".join(reaches))
-    print("\n| scenario | hand | beyond OCRA's posture criteria, % of the cycle |")
-    print("|---|---|---|")
-    print("\n".join(criteria))
-    print("\n| scenario | hand | action | insert | " + " | ".join(ARM) + " |")
-    print("|---|---|---|---|" + "---|" * len(ARM))
-    print("\n".join(ends))
 
 
 if __name__ == "__main__":

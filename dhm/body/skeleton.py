@@ -210,6 +210,11 @@ class Skeleton:
         """The 39 joint names in tree order."""
         return tuple(j.name for j in self.joints)
 
+    def arm_joint_names(self, side: str) -> frozenset[str]:
+        """The joints of the ``"r"`` or ``"l"`` arm (shoulder to wrist), from their group."""
+        group = "right_arm" if side == "r" else "left_arm"
+        return frozenset(j.name for j in self.joints if j.group == group)
+
     @property
     def mass_kg(self) -> float:
         """Sum of the link masses [kg]."""

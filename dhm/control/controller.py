@@ -277,11 +277,9 @@ class WholeBodyController:
         self.torque_limits_nm = np.array([efforts[n] for n in names[2:]])
         self.joint_limits = (np.asarray(self.model.lowerPositionLimit[7:]),
                              np.asarray(self.model.upperPositionLimit[7:]))
-        group = {j.name: j.group for j in self.skeleton.joints}
         #: Per hand task, the joints of its arm (a mask over the 39 joints).
-        self.hand_arm_joints = tuple(
-            np.array([group[n] == ("left_arm" if f.startswith("l") else "right_arm")
-                      for n in names[2:]]) for f in cfg.hand_frames)
+        arms = [self.skeleton.arm_joint_names(f[0]) for f in cfg.hand_frames]
+        self.hand_arm_joints = tuple(np.array([n in arm for n in names[2:]]) for arm in arms)
         arm = ("shoulder", "elbow", "forearm", "wrist")
         #: Largest braking the joint-limit bounds may demand, per joint [rad/s^2].
         self.limit_braking = np.array([MAX_ARM_LIMIT_BRAKING if n[2:].startswith(arm)

@@ -114,11 +114,10 @@ def _hold_idle_arm(controller: WholeBodyController, frames: tuple[str, ...]) -> 
     # held by its own hand task instead.
     if len(frames) > 1:
         return
-    idle = "left_arm" if frames[0][0] == "r" else "right_arm"
-    group = {j.name: j.group for j in controller.skeleton.joints}
+    idle = controller.skeleton.arm_joint_names("l" if frames[0][0] == "r" else "r")
     names = list(controller.model.names)[2:]
     controller.posture_task.joint_weights = np.array(
-        [IDLE_ARM_WEIGHT if group[n] == idle else 1.0 for n in names])
+        [IDLE_ARM_WEIGHT if n in idle else 1.0 for n in names])
 
 
 def _add_workstation(spec: CycleSpec, ids: dict[str, int]) -> Callable[[World], None]:

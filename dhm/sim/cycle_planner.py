@@ -163,12 +163,6 @@ def with_arm_of(posture: PostureSolution, other: PostureSolution, side: str,
     return replace(posture, q=q)
 
 
-def arm_joint_names(skeleton: Skeleton, side: str) -> frozenset[str]:
-    """The joints of the ``"r"`` or ``"l"`` arm, from their skeleton group."""
-    group = "right_arm" if side == "r" else "left_arm"
-    return frozenset(j.name for j in skeleton.joints if j.group == group)
-
-
 class CyclePlanner:
     """Plans a cycle's actions in order, one method per action kind (:data:`ACTIONS`).
 
@@ -340,7 +334,7 @@ class CyclePlanner:
         end = self.stand if all(self.resting.values()) else reach_posture(
             self.urdf, self.skeleton, rest, hand=frame,
             start=with_arm_of(self.posture, self.stand, frame[0], self.controller.model,
-                              arm_joint_names(self.skeleton, frame[0])),
+                              self.skeleton.arm_joint_names(frame[0])),
             target_rotation=self._palm(self.stand, frame).rotation,
             hold_hands=self._others(frame))
         fingers = (-self._palm(self.posture, frame).rotation[:, 2],
