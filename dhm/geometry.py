@@ -46,6 +46,42 @@ def box_corners(center_m: Sequence[float], size_m: Sequence[float],
     return np.asarray(center_m, dtype=float) + (_CORNER_SIGNS * half) @ rotation.T
 
 
+def box_signed_distance(points_m: npt.ArrayLike, center_m: Sequence[float],
+                        rotation: npt.ArrayLike, half_size_m: Sequence[float]
+                        ) -> tuple[FloatArray, FloatArray]:
+    """Signed distance of points to an oriented box and its gradient.
+
+    Outside the box the distance is to the nearest surface point and the gradient the unit
+    vector from it to the point; inside it is minus the depth below the nearest face and the
+    gradient that face's outward normal.
+
+    Args:
+        points_m: (n, 3) points [m].
+        center_m: Box centre [m].
+        rotation: (3, 3) box axes in the world (columns).
+        half_size_m: Half edge lengths along the box axes [m].
+
+    Returns:
+        (n,) distances [m] (negative inside) and (n, 3) unit gradients in the world.
+    """
+    rot = np.asarray(rotation, dtype=float)
+    half = np.asarray(half_size_m, dtype=float)
+    local = (np.asarray(points_m, dtype=float).reshape(-1, 3) - np.asarray(center_m)) @ rot
+    excess = np.abs(local) - half
+    outside = np.maximum(excess, 0.0)
+    dist_out = np.linalg.norm(outside, axis=1)
+    grad_local = np.sign(local) * outside / np.maximum(dist_out, 1e-12)[:, None]
+    inside = dist_out <= 0.0
+    if np.any(inside):
+        face = np.argmax(excess[inside], axis=1)
+        normal = np.zeros((int(inside.sum()), 3))
+        normal[np.arange(face.size), face] = np.where(
+            np.take_along_axis(local[inside], face[:, None], axis=1)[:, 0] >= 0.0, 1.0, -1.0)
+        grad_local[inside] = normal
+    dist = np.where(inside, np.max(excess, axis=1), dist_out)
+    return dist, grad_local @ rot.T
+
+
 def _cross(o: FloatArray, a: FloatArray, b: FloatArray) -> float:
     return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
 

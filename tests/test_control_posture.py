@@ -19,7 +19,7 @@ from dhm.control.posture import (
     standing_posture,
     support_polygon,
 )
-from dhm.control.upright import TRUNK_MIN_INCLINATION_RAD
+from dhm.control.upright import TRUNK_MAX_INCLINATION_RAD, TRUNK_MIN_INCLINATION_RAD
 from dhm.errors import InputError, ReachError
 
 BODIES = [("female", 5), ("male", 95)]
@@ -239,9 +239,16 @@ def test_the_thorax_never_inclines_back_but_leans_forward_where_the_reach_needs_
                           ([0.30, y, 1.05 * h], None), ([0.40, 0.0, 0.70 * h], [-40.0, 0, 0])):
         sol = reach_posture(urdf_paths[key], sk, target, start=standing[key], hand_force_n=force)
         assert _thorax_inclination_deg(k, sol.q) >= floor - 1e-3, target
-    # A low target: the trunk leans forward freely.
+    # A low target within the ceiling's reach: leant forward, at most the ceiling
+    # (ISO 11226's acceptable zone, 0-20 deg, less a 2 deg tracking margin).
+    ceiling = np.degrees(TRUNK_MAX_INCLINATION_RAD)
+    bin_pick = reach_posture(urdf_paths[key], sk, [0.38, y, 0.42 * h], start=standing[key])
+    forward = float(k.frame(bin_pick.q, "thorax").rotation[0, 2])  # the up axis's x part
+    assert _thorax_inclination_deg(k, bin_pick.q) > 5.0
+    assert forward <= np.sin(TRUNK_MAX_INCLINATION_RAD) + 1e-6
+    # A target the ceiling cannot reach: solved again without it, leant as far as it needs.
     low = reach_posture(urdf_paths[key], sk, [0.45, y, 0.35 * h], start=standing[key])
-    assert _thorax_inclination_deg(k, low.q) > 10.0
+    assert _thorax_inclination_deg(k, low.q) > ceiling + 2.0
 
 
 def test_joint_targets_and_limits_shape_the_arm_and_leave_no_state(kin, skeletons, urdf_paths,

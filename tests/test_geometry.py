@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from dhm.geometry import box_corners, convex_hull_ccw, rpy_matrix
+from dhm.geometry import box_corners, box_signed_distance, convex_hull_ccw, rpy_matrix
 
 
 def _signed_area(polygon):
@@ -64,3 +64,35 @@ def test_the_hull_of_random_points_contains_them_all():
         assert cross.min() >= -1e-12
     assert convex_hull_ccw(np.array([[1.0, 1.0], [0.0, 0.0]])).tolist() == [[0.0, 0.0],
                                                                             [1.0, 1.0]]
+
+
+def test_box_signed_distance_outside_at_a_face_an_edge_and_a_corner_and_inside():
+    rot = rpy_matrix(np.radians([0.0, 0.0, 90.0]))  # box x along world y
+    half = np.array([0.2, 0.1, 0.05])
+    centre = np.array([1.0, 0.0, 0.5])
+    pts = np.array([[1.0, 0.0, 0.65],     # 0.10 above the top face
+                    [1.3, 0.0, 0.65],     # beyond the top and the world-x side (half 0.1)
+                    [1.3, 0.5, 0.65],     # beyond a corner
+                    [1.0, 0.0, 0.52]])    # inside, 0.03 below the top
+    d, n = box_signed_distance(pts, centre, rot, half)
+    assert d == pytest.approx([0.10, math.hypot(0.2, 0.1), math.sqrt(0.2**2 + 0.3**2 + 0.1**2),
+                               -0.03])
+    assert n[0] == pytest.approx([0.0, 0.0, 1.0])
+    assert n[3] == pytest.approx([0.0, 0.0, 1.0])
+    assert np.linalg.norm(n, axis=1) == pytest.approx(np.ones(4))
+
+
+def test_box_signed_distance_gradient_matches_finite_differences():
+    rng = np.random.default_rng(3)
+    rot = rpy_matrix(rng.uniform(-1.0, 1.0, 3))
+    half, centre = np.array([0.3, 0.2, 0.1]), np.array([0.1, -0.2, 0.4])
+    pts = centre + rng.uniform(-0.6, 0.6, (200, 3))
+    d, n = box_signed_distance(pts, centre, rot, half)
+    h = 1e-6
+    for axis in range(3):
+        step = np.zeros(3)
+        step[axis] = h
+        fd = (box_signed_distance(pts + step, centre, rot, half)[0]
+              - box_signed_distance(pts - step, centre, rot, half)[0]) / (2 * h)
+        assert np.allclose(fd, n[:, axis], atol=1e-5)
+    assert np.any(d < 0.0) and np.any(d > 0.0)

@@ -87,13 +87,6 @@ def frustum(length_m: float, r_top_m: float, r_bottom_m: float) -> MeshShape:
                             _ring((0, 0, -length_m), r_bottom_m, r_bottom_m)]))
 
 
-def elliptic_cylinder(z0_m: float, z1_m: float, half_width_m: float,
-                      half_depth_m: float) -> MeshShape:
-    """An upright elliptic cylinder between heights z0 and z1, semi-axes x depth, y width."""
-    return _hull(np.vstack([_ring((0, 0, z0_m), half_depth_m, half_width_m),
-                            _ring((0, 0, z1_m), half_depth_m, half_width_m)]))
-
-
 def ellipsoid_points(center_m: npt.ArrayLike,
                      semi_axes_m: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Vertices of an ellipsoid (scaled icosphere)."""
@@ -109,22 +102,33 @@ def _limb(seg: Segment) -> MeshShape:
     return frustum(seg.length_m, r0, k * r0)
 
 
-def _trunk(seg: Segment, width_m: float) -> MeshShape:
+def _trunk_rings(seg: Segment, width_m: float) -> npt.NDArray[np.float64]:
     # Depth from the volume of an elliptic cylinder: V = pi (w/2) (d/2) L.
     volume = seg.mass_kg / SHAPE_DENSITY_KG_M3
     half_depth = volume / (math.pi * 0.5 * width_m * seg.length_m)
-    return elliptic_cylinder(0.0, seg.length_m, 0.5 * width_m, half_depth)
+    return np.vstack([_ring((0, 0, 0.0), half_depth, 0.5 * width_m),
+                      _ring((0, 0, seg.length_m), half_depth, 0.5 * width_m)])
+
+
+def trunk_vertices(skeleton: Skeleton) -> dict[str, npt.NDArray[np.float64]]:
+    """The vertices of the pelvis, abdomen and thorax solids in their link frames [m].
+
+    The same points :func:`link_shapes` takes the hulls of (its elliptic cylinders' two end
+    rings), without building the meshes.
+    """
+    d = skeleton.dimensions
+    seg = {s.name: s for s in skeleton.segments}
+    widths = {"pelvis": d.hip_breadth_m, "abdomen": d.bicristal_m,
+              "thorax": THORAX_WIDTH_PER_BIACROMIAL * d.biacromial_m}
+    return {link: _trunk_rings(seg[link], width) for link, width in widths.items()}
 
 
 def link_shapes(skeleton: Skeleton) -> dict[str, tuple[Shape, ...]]:
     """Collision and visual solids of every segment link, keyed by link name."""
     d, h = skeleton.dimensions, skeleton.subject.stature_m
     seg = {s.name: s for s in skeleton.segments}
-    out: dict[str, tuple[Shape, ...]] = {
-        "pelvis": (_trunk(seg["pelvis"], d.hip_breadth_m),),
-        "abdomen": (_trunk(seg["abdomen"], d.bicristal_m),),
-        "thorax": (_trunk(seg["thorax"], THORAX_WIDTH_PER_BIACROMIAL * d.biacromial_m),),
-    }
+    out: dict[str, tuple[Shape, ...]] = {link: (_hull(points),)
+                                         for link, points in trunk_vertices(skeleton).items()}
     half_height = 0.5 * HEAD_HEIGHT_PER_STATURE * h
     head_center = (0.0, 0.0, d.head_neck_m - half_height)
     out["head"] = (_hull(np.vstack([

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +21,7 @@ import pinocchio as pin
 import placo
 
 from dhm.body.skeleton import Skeleton
+from dhm.control.posture_inputs import HAND_FRAMES, reach_inputs
 from dhm.control.posture_solver import LM_DAMPING_START as _LM_DAMPING_START
 from dhm.control.posture_solver import (
     REPORTED_FRAMES,
@@ -39,7 +41,7 @@ from dhm.control.support import (
     support_polygon,
     support_regions,
 )
-from dhm.control.upright import TrunkUpright
+from dhm.control.upright import TRUNK_MAX_INCLINATION_RAD, TrunkUpright
 from dhm.errors import InputError, ReachError
 
 __all__ = ["FOOT_FRAMES", "HAND_FRAMES", "RELAXED_ELBOW_FLEXION_RAD", "REPORTED_FRAMES",
@@ -47,9 +49,6 @@ __all__ = ["FOOT_FRAMES", "HAND_FRAMES", "RELAXED_ELBOW_FLEXION_RAD", "REPORTED_
            "polygon_signed_distance", "reach_posture", "standing_posture", "support_polygon"]
 
 FloatArray = npt.NDArray[np.float64]
-
-#: Hand frames a reach target may be given for.
-HAND_FRAMES: tuple[str, str] = ("r_palm", "l_palm")
 
 _STANDING_MAX_ITER = 100
 _REACH_MAX_ITER = 400
@@ -303,7 +302,8 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
     the arm moves first, then the trunk leans, and the body does not crouch); joint limits,
     with trunk and hip flexion bounded below at upright (:data:`UPRIGHT_BOUNDED_JOINTS`: a
     reach leans forward, never back), and the thorax itself inclined at least 1.5 deg forward
-    (hard, :class:`dhm.control.upright.TrunkUpright`: the pelvis cannot tilt it back).
+    (hard, :class:`dhm.control.upright.TrunkUpright`: the pelvis cannot tilt it back) and at
+    most 18 deg (hard; solved again without this ceiling if the target is not reached so).
     Solved with damped (Levenberg-Marquardt) steps, then a restoration solve that puts the
     feet, CoM and thorax bound exactly back on their constraints.
 
@@ -335,31 +335,59 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
         SimulationError: A QP step failed.
     """
     t0 = time.perf_counter()
-    target, target_rotation = _reach_inputs(hand, hold_hands, target_position_m, tolerance_m,
-                                            com_margin_m, target_rotation)
+    target, target_rotation = reach_inputs(hand, hold_hands, target_position_m, tolerance_m,
+                                           com_margin_m, target_rotation)
     if start is None:
         start = standing_posture(urdf_path, skeleton)
+    goal = _ReachGoal(hand, target, target_rotation, tolerance_m, com_margin_m, hand_force_n,
+                      tuple(hold_hands), joint_targets or {}, joint_limits or {})
+    try:
+        return _solve_reach(urdf_path, skeleton, start, goal, TRUNK_MAX_INCLINATION_RAD, t0)
+    except ReachError:
+        # A part low and far (a bin below the hanging hand) may need a deeper forward lean.
+        return _solve_reach(urdf_path, skeleton, start, goal, None, t0)
+
+
+@dataclass(frozen=True)
+class _ReachGoal:
+    """The checked inputs of one :func:`reach_posture`."""
+
+    hand: str
+    target: FloatArray
+    rotation: FloatArray | None
+    tolerance_m: float
+    com_margin_m: float
+    hand_force_n: Sequence[float] | None
+    hold_hands: tuple[str, ...]
+    joint_targets: Mapping[str, tuple[float, float]]
+    joint_limits: Mapping[str, tuple[float, float]]
+
+
+def _solve_reach(urdf_path: Path, skeleton: Skeleton, start: PostureSolution, goal: _ReachGoal,
+                 ceiling_rad: float | None, t0: float) -> PostureSolution:
+    """:func:`reach_posture`'s solve with the thorax's forward lean at most ``ceiling_rad``."""
     body = _body(urdf_path)
     q_start = _start_q(body, start)
     body.placements(q_start)
     feet = {f: body.frame(f).copy() for f in FOOT_FRAMES}
-    held = {f: body.frame(f).copy() for f in hold_hands}
-    regions = support_regions(skeleton, body.model, q_start, hand, target, com_margin_m,
-                              hand_force_n)
+    held = {f: body.frame(f).copy() for f in goal.hold_hands}
+    regions = support_regions(skeleton, body.model, q_start, goal.hand, goal.target,
+                              goal.com_margin_m, goal.hand_force_n)
     robot = body.robot
-    solver, trunk, damping = _reach_solver(body, q_start, feet, regions, hand, target,
-                                           target_rotation, held, joint_targets or {},
-                                           joint_limits or {})
-    merit = _reach_merit(body, hand, target, target_rotation, q_start, feet, regions, held,
-                         trunk, joint_targets)
+    solver, trunk, damping = _reach_solver(body, q_start, feet, regions, goal.hand, goal.target,
+                                           goal.rotation, held, goal.joint_targets,
+                                           goal.joint_limits, ceiling_rad)
+    merit = _reach_merit(body, goal.hand, goal.target, goal.rotation, q_start, feet, regions,
+                         held, trunk, goal.joint_targets or None)
     iterations = _iterate_damped(solver, robot, damping, merit, _REACH_MAX_ITER, trunk.update)
-    iterations += _restore(body, feet, regions)
+    iterations += _restore(body, feet, regions, ceiling_rad)
 
     q = body.from_placo(np.asarray(robot.state.q))
     body.placements(q)
-    residual = float(np.linalg.norm(body.frame(hand).translation - target))
+    residual = float(np.linalg.norm(body.frame(goal.hand).translation - goal.target))
     sol = body.solution(q, residual, iterations, t0)
-    _check_reached(body, sol, hand, target, tolerance_m, held, regions, com_margin_m)
+    _check_reached(body, sol, goal.hand, goal.target, goal.tolerance_m, held, regions,
+                   goal.com_margin_m)
     return sol
 
 
@@ -372,7 +400,7 @@ def _start_q(body: _Body, start: PostureSolution) -> FloatArray:
 
 
 def _restore(body: _Body, feet: dict[str, pin.SE3],
-             regions: Sequence[tuple[FloatArray, float]]) -> int:
+             regions: Sequence[tuple[FloatArray, float]], ceiling_rad: float | None) -> int:
     """The smallest correction that puts the feet, CoM and thorax back on their constraints.
 
     It removes the drift the damped steps may leave (order 1e-6); returns its step count.
@@ -380,40 +408,17 @@ def _restore(body: _Body, feet: dict[str, pin.SE3],
     restore = placo.KinematicsSolver(body.robot)
     restore.enable_joint_limits(True)
     _add_support(restore, feet, regions)
-    restore_trunk = TrunkUpright(restore, body.robot, FOOT_FRAMES[0])
+    restore_trunk = TrunkUpright(restore, body.robot, FOOT_FRAMES[0], ceiling_rad=ceiling_rad)
     restore.add_regularization_task(1.0)
     return _iterate(restore, body.robot, _STANDING_MAX_ITER, restore_trunk.update)
-
-
-def _reach_inputs(hand: str, hold_hands: Sequence[str], target_position_m: Sequence[float],
-                  tolerance_m: float, com_margin_m: float, target_rotation: FloatArray | None
-                  ) -> tuple[FloatArray, FloatArray | None]:
-    """The checked target position and rotation of :func:`reach_posture`."""
-    if hand not in HAND_FRAMES:
-        raise InputError(f"hand must be one of {HAND_FRAMES}, not {hand!r}")
-    for other in hold_hands:
-        if other not in HAND_FRAMES or other == hand:
-            raise InputError(f"hold_hands must be palms other than {hand!r}, got {other!r}")
-    target = np.asarray(target_position_m, dtype=float)
-    if target.shape != (3,) or not np.all(np.isfinite(target)):
-        raise InputError(f"target_position_m must be 3 finite numbers, got {target_position_m!r}")
-    if not tolerance_m > 0.0 or not com_margin_m >= 0.0:
-        raise InputError(f"need tolerance_m > 0 and com_margin_m >= 0, got {tolerance_m}, "
-                         f"{com_margin_m}")
-    if target_rotation is not None:
-        target_rotation = np.asarray(target_rotation, dtype=float)
-        if (target_rotation.shape != (3, 3)
-                or not np.allclose(target_rotation.T @ target_rotation, np.eye(3), atol=1e-9)
-                or np.linalg.det(target_rotation) < 0.0):
-            raise InputError("target_rotation must be a 3x3 rotation matrix")
-    return target, target_rotation
 
 
 def _reach_solver(body: _Body, q_start: FloatArray, feet: dict[str, pin.SE3],
                   regions: Sequence[tuple[FloatArray, float]], hand: str, target: FloatArray,
                   target_rotation: FloatArray | None, held: dict[str, pin.SE3],
                   joint_targets: Mapping[str, tuple[float, float]],
-                  joint_limits: Mapping[str, tuple[float, float]]
+                  joint_limits: Mapping[str, tuple[float, float]],
+                  ceiling_rad: float | None = None
                   ) -> tuple[placo.KinematicsSolver, TrunkUpright, placo.RegularizationTask]:
     """The reach's tasks (see :func:`reach_posture`) on the body's robot, set at ``q_start``.
 
@@ -446,7 +451,7 @@ def _reach_solver(body: _Body, q_start: FloatArray, feet: dict[str, pin.SE3],
                          if _joint_group(j) == group})
         task.configure(f"posture_{group}", "soft", weight)
     _add_joint_targets(solver, body, joint_targets)
-    trunk = TrunkUpright(solver, robot, FOOT_FRAMES[0])
+    trunk = TrunkUpright(solver, robot, FOOT_FRAMES[0], ceiling_rad=ceiling_rad)
     damping = solver.add_regularization_task(_LM_DAMPING_START)
     return solver, trunk, damping
 
