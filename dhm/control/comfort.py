@@ -41,6 +41,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from dhm.body.skeleton import Skeleton
+from dhm.control.clearance import ClearanceBox
 from dhm.control.posture import (
     RELAXED_ELBOW_FLEXION_RAD,
     PostureSolution,
@@ -259,7 +260,8 @@ def comfortable_reach(urdf_path: Path, skeleton: Skeleton, model: pin.Model,
                       candidates: Sequence[HandPose], *, hand: str,
                       start: PostureSolution, hand_force_n: Sequence[float] | None = None,
                       hold_hands: Sequence[str] = (), tolerance_m: float = 0.01,
-                      comfort_weight: float = COMFORT_TASK_WEIGHT) -> ComfortChoice:
+                      comfort_weight: float = COMFORT_TASK_WEIGHT,
+                      obstacles: Sequence[ClearanceBox] = ()) -> ComfortChoice:
     """The candidate palm pose whose posture gives the least discomfort.
 
     The cost of a candidate: the discomfort (:func:`arm_comfort`) of the working arm and of
@@ -281,6 +283,7 @@ def comfortable_reach(urdf_path: Path, skeleton: Skeleton, model: pin.Model,
         hold_hands: Other palms to hold, see :func:`reach_posture`.
         tolerance_m: Largest accepted palm position error [m].
         comfort_weight: Scale of the comfort task in each solve (0: none).
+        obstacles: Boxes the trunk keeps clear of, see :func:`reach_posture`.
 
     Returns:
         The least-discomfort candidate (the earliest on a tie).
@@ -312,7 +315,7 @@ def comfortable_reach(urdf_path: Path, skeleton: Skeleton, model: pin.Model,
                                     start=start, target_rotation=pose.rotation,
                                     tolerance_m=tolerance_m, hand_force_n=hand_force_n,
                                     hold_hands=hold_hands, joint_targets=targets or None,
-                                    joint_limits=limits)
+                                    joint_limits=limits, obstacles=obstacles)
             except ReachError as exc:
                 first_error = first_error or exc
                 costs.append(float("inf"))

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +20,9 @@ import pinocchio as pin
 import placo
 
 from dhm.body.skeleton import Skeleton
-from dhm.control.posture_inputs import HAND_FRAMES, reach_inputs
+from dhm.control.clearance import ClearanceBox, trunk_points
+from dhm.control.posture_bounds import ReachBounds
+from dhm.control.posture_inputs import HAND_FRAMES, ReachGoal, reach_inputs
 from dhm.control.posture_solver import LM_DAMPING_START as _LM_DAMPING_START
 from dhm.control.posture_solver import (
     REPORTED_FRAMES,
@@ -41,7 +42,7 @@ from dhm.control.support import (
     support_polygon,
     support_regions,
 )
-from dhm.control.upright import TRUNK_MAX_INCLINATION_RAD, TrunkUpright
+from dhm.control.upright import TRUNK_FRAME, TRUNK_MAX_INCLINATION_RAD
 from dhm.errors import InputError, ReachError
 
 __all__ = ["FOOT_FRAMES", "HAND_FRAMES", "RELAXED_ELBOW_FLEXION_RAD", "REPORTED_FRAMES",
@@ -213,7 +214,7 @@ def _reach_merit(body: _Body, hand: str, target: FloatArray, target_rotation: Fl
                  q_start: FloatArray, feet: dict[str, pin.SE3],
                  regions: Sequence[tuple[FloatArray, float]],
                  held: Mapping[str, pin.SE3],
-                 trunk: TrunkUpright | None = None,
+                 bounds: ReachBounds | None = None,
                  joint_targets: Mapping[str, tuple[float, float]] | None = None
                  ) -> Callable[[], float]:
     """The reach QP's soft objective at PlaCo's current state, plus the hard constraints' drift.
@@ -249,8 +250,8 @@ def _reach_merit(body: _Body, hand: str, target: FloatArray, target_rotation: Fl
         com = robot.com_world()[:2]
         drift += sum(max(0.0, margin - polygon_signed_distance(polygon, com)) ** 2
                      for polygon, margin in regions)
-        if trunk is not None:
-            drift += trunk.violation() ** 2
+        if bounds is not None:
+            drift += bounds.violation()
         return cost + _LM_CONSTRAINT_WEIGHT * drift
 
     return merit
@@ -287,8 +288,8 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
                   hand_force_n: Sequence[float] | None = None,
                   hold_hands: Sequence[str] = (),
                   joint_targets: Mapping[str, tuple[float, float]] | None = None,
-                  joint_limits: Mapping[str, tuple[float, float]] | None = None
-                  ) -> PostureSolution:
+                  joint_limits: Mapping[str, tuple[float, float]] | None = None,
+                  obstacles: Sequence[ClearanceBox] = ()) -> PostureSolution:
     """A standing posture with one palm at a target, the feet where ``start`` has them.
 
     Solved: both sole frames at their ``start`` pose (hard); CoM x, y inside the support
@@ -302,8 +303,11 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
     the arm moves first, then the trunk leans, and the body does not crouch); joint limits,
     with trunk and hip flexion bounded below at upright (:data:`UPRIGHT_BOUNDED_JOINTS`: a
     reach leans forward, never back), and the thorax itself inclined at least 1.5 deg forward
-    (hard, :class:`dhm.control.upright.TrunkUpright`: the pelvis cannot tilt it back) and at
-    most 18 deg (hard; solved again without this ceiling if the target is not reached so).
+    (hard, :class:`dhm.control.upright.TrunkUpright`: the pelvis cannot tilt it back); a
+    posture that leans the thorax past 18 deg is solved again with that ceiling (hard), and
+    kept if the target is not reached so;
+    the trunk's solids clear of ``obstacles`` (hard, :class:`dhm.control.clearance.BodyClearance`:
+    the hips do not push into a table's edge; solved again without it if nothing else helps).
     Solved with damped (Levenberg-Marquardt) steps, then a restoration solve that puts the
     feet, CoM and thorax bound exactly back on their constraints.
 
@@ -324,6 +328,7 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
             the working arm toward neutral (:mod:`dhm.control.comfort`).
         joint_limits: Narrower limits in this solve, name -> (lower, upper) [rad] within the
             model's range, e.g. an arm kept off the ends of its range.
+        obstacles: Workstation boxes the trunk keeps clear of.
 
     Returns:
         The posture; ``residual_m`` is the palm-to-target distance (Pinocchio).
@@ -339,31 +344,36 @@ def reach_posture(urdf_path: Path, skeleton: Skeleton, target_position_m: Sequen
                                            com_margin_m, target_rotation)
     if start is None:
         start = standing_posture(urdf_path, skeleton)
-    goal = _ReachGoal(hand, target, target_rotation, tolerance_m, com_margin_m, hand_force_n,
-                      tuple(hold_hands), joint_targets or {}, joint_limits or {})
+    goal = ReachGoal(hand, target, target_rotation, tolerance_m, com_margin_m, hand_force_n,
+                     tuple(hold_hands), joint_targets or {}, joint_limits or {}, tuple(obstacles))
+    return _solve_in_order(urdf_path, skeleton, start, goal, t0)
+
+
+def _solve_in_order(urdf_path: Path, skeleton: Skeleton, start: PostureSolution,
+                    goal: ReachGoal, t0: float) -> PostureSolution:
+    """Free first (with the clearance), then within the trunk ceiling if it leant past it."""
     try:
+        free = _solve_reach(urdf_path, skeleton, start, goal, None, t0)
+    except ReachError:
+        if not goal.obstacles:
+            raise
+        # The trunk's solids are simplified; a reach that needs them to touch a box is solved
+        # as before the boxes were known.
+        goal = goal.without_obstacles()
+        free = _solve_reach(urdf_path, skeleton, start, goal, None, t0)
+    body = _body(urdf_path)
+    body.placements(free.q)
+    if body.frame(TRUNK_FRAME).rotation[0, 2] <= np.sin(TRUNK_MAX_INCLINATION_RAD) + 1e-9:
+        return free
+    try:
+        # Leant past the ceiling: solved again within it, the arm taking the rest. (Bounded
+        # from the start, some reaches kept a lean they did not need; measured.)
         return _solve_reach(urdf_path, skeleton, start, goal, TRUNK_MAX_INCLINATION_RAD, t0)
     except ReachError:
-        # A part low and far (a bin below the hanging hand) may need a deeper forward lean.
-        return _solve_reach(urdf_path, skeleton, start, goal, None, t0)
+        return free  # a part low and far (a bin below the hanging hand) needs the deeper lean
 
 
-@dataclass(frozen=True)
-class _ReachGoal:
-    """The checked inputs of one :func:`reach_posture`."""
-
-    hand: str
-    target: FloatArray
-    rotation: FloatArray | None
-    tolerance_m: float
-    com_margin_m: float
-    hand_force_n: Sequence[float] | None
-    hold_hands: tuple[str, ...]
-    joint_targets: Mapping[str, tuple[float, float]]
-    joint_limits: Mapping[str, tuple[float, float]]
-
-
-def _solve_reach(urdf_path: Path, skeleton: Skeleton, start: PostureSolution, goal: _ReachGoal,
+def _solve_reach(urdf_path: Path, skeleton: Skeleton, start: PostureSolution, goal: ReachGoal,
                  ceiling_rad: float | None, t0: float) -> PostureSolution:
     """:func:`reach_posture`'s solve with the thorax's forward lean at most ``ceiling_rad``."""
     body = _body(urdf_path)
@@ -374,13 +384,14 @@ def _solve_reach(urdf_path: Path, skeleton: Skeleton, start: PostureSolution, go
     regions = support_regions(skeleton, body.model, q_start, goal.hand, goal.target,
                               goal.com_margin_m, goal.hand_force_n)
     robot = body.robot
-    solver, trunk, damping = _reach_solver(body, q_start, feet, regions, goal.hand, goal.target,
-                                           goal.rotation, held, goal.joint_targets,
-                                           goal.joint_limits, ceiling_rad)
+    points = trunk_points(skeleton) if goal.obstacles else {}
+    solver, bounds, damping = _reach_solver(body, q_start, feet, regions, goal, held,
+                                            ceiling_rad, points)
     merit = _reach_merit(body, goal.hand, goal.target, goal.rotation, q_start, feet, regions,
-                         held, trunk, goal.joint_targets or None)
-    iterations = _iterate_damped(solver, robot, damping, merit, _REACH_MAX_ITER, trunk.update)
-    iterations += _restore(body, feet, regions, ceiling_rad)
+                         held, bounds, goal.joint_targets or None)
+    iterations = _iterate_damped(solver, robot, damping, merit, _REACH_MAX_ITER,
+                                 bounds.update)
+    iterations += _restore(body, feet, regions, ceiling_rad, goal.obstacles, points)
 
     q = body.from_placo(np.asarray(robot.state.q))
     body.placements(q)
@@ -400,7 +411,8 @@ def _start_q(body: _Body, start: PostureSolution) -> FloatArray:
 
 
 def _restore(body: _Body, feet: dict[str, pin.SE3],
-             regions: Sequence[tuple[FloatArray, float]], ceiling_rad: float | None) -> int:
+             regions: Sequence[tuple[FloatArray, float]], ceiling_rad: float | None,
+             obstacles: Sequence[ClearanceBox], points: Mapping[str, FloatArray]) -> int:
     """The smallest correction that puts the feet, CoM and thorax back on their constraints.
 
     It removes the drift the damped steps may leave (order 1e-6); returns its step count.
@@ -408,26 +420,25 @@ def _restore(body: _Body, feet: dict[str, pin.SE3],
     restore = placo.KinematicsSolver(body.robot)
     restore.enable_joint_limits(True)
     _add_support(restore, feet, regions)
-    restore_trunk = TrunkUpright(restore, body.robot, FOOT_FRAMES[0], ceiling_rad=ceiling_rad)
+    bounds = ReachBounds(restore, body.robot, FOOT_FRAMES[0], ceiling_rad, obstacles, points)
     restore.add_regularization_task(1.0)
-    return _iterate(restore, body.robot, _STANDING_MAX_ITER, restore_trunk.update)
+    return _iterate(restore, body.robot, _STANDING_MAX_ITER, bounds.update)
 
 
 def _reach_solver(body: _Body, q_start: FloatArray, feet: dict[str, pin.SE3],
-                  regions: Sequence[tuple[FloatArray, float]], hand: str, target: FloatArray,
-                  target_rotation: FloatArray | None, held: dict[str, pin.SE3],
-                  joint_targets: Mapping[str, tuple[float, float]],
-                  joint_limits: Mapping[str, tuple[float, float]],
-                  ceiling_rad: float | None = None
-                  ) -> tuple[placo.KinematicsSolver, TrunkUpright, placo.RegularizationTask]:
+                  regions: Sequence[tuple[FloatArray, float]], goal: ReachGoal,
+                  held: dict[str, pin.SE3], ceiling_rad: float | None,
+                  points: Mapping[str, FloatArray]
+                  ) -> tuple[placo.KinematicsSolver, ReachBounds, placo.RegularizationTask]:
     """The reach's tasks (see :func:`reach_posture`) on the body's robot, set at ``q_start``.
 
     Returns:
-        The solver, its thorax bound and its step damping task.
+        The solver, its linearised bounds and its step damping task.
     """
+    hand, target, target_rotation = goal.hand, goal.target, goal.rotation
     robot = body.robot
     robot.state.q = body.to_placo(q_start)
-    _narrow_limits(body, joint_limits)
+    _narrow_limits(body, goal.joint_limits)
     for j in UPRIGHT_BOUNDED_JOINTS:
         # From the model's limits, not the robot's: a cached body keeps the last narrowing.
         lo, hi = body.lower[body.idx_q(j)], body.upper[body.idx_q(j)]
@@ -450,10 +461,10 @@ def _reach_solver(body: _Body, q_start: FloatArray, feet: dict[str, pin.SE3],
         task.set_joints({j: float(q_start[body.idx_q(j)]) for j in body.joint_names
                          if _joint_group(j) == group})
         task.configure(f"posture_{group}", "soft", weight)
-    _add_joint_targets(solver, body, joint_targets)
-    trunk = TrunkUpright(solver, robot, FOOT_FRAMES[0], ceiling_rad=ceiling_rad)
+    _add_joint_targets(solver, body, goal.joint_targets)
+    bounds = ReachBounds(solver, robot, FOOT_FRAMES[0], ceiling_rad, goal.obstacles, points)
     damping = solver.add_regularization_task(_LM_DAMPING_START)
-    return solver, trunk, damping
+    return solver, bounds, damping
 
 
 def _check_reached(body: _Body, sol: PostureSolution, hand: str, target: FloatArray,

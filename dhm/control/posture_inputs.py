@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
 
+from dhm.control.clearance import ClearanceBox
 from dhm.errors import InputError
 
 FloatArray = npt.NDArray[np.float64]
@@ -36,3 +38,23 @@ def reach_inputs(hand: str, hold_hands: Sequence[str], target_position_m: Sequen
                 or np.linalg.det(target_rotation) < 0.0):
             raise InputError("target_rotation must be a 3x3 rotation matrix")
     return target, target_rotation
+
+
+@dataclass(frozen=True)
+class ReachGoal:
+    """The checked inputs of one :func:`dhm.control.posture.reach_posture`."""
+
+    hand: str
+    target: FloatArray
+    rotation: FloatArray | None
+    tolerance_m: float
+    com_margin_m: float
+    hand_force_n: Sequence[float] | None
+    hold_hands: tuple[str, ...]
+    joint_targets: Mapping[str, tuple[float, float]]
+    joint_limits: Mapping[str, tuple[float, float]]
+    obstacles: tuple[ClearanceBox, ...] = ()
+
+    def without_obstacles(self) -> ReachGoal:
+        """The same goal with no box to keep clear of."""
+        return replace(self, obstacles=())

@@ -27,6 +27,7 @@ import pinocchio as pin
 
 from dhm.body import Skeleton
 from dhm.body.segments import PALM_CENTRE_FRACTION
+from dhm.control.clearance import ClearanceBox
 from dhm.control.comfort import HandPose, comfortable_reach, rotated_about, sample_angles_rad
 from dhm.control.controller import WholeBodyController
 from dhm.control.posture import PostureSolution, reach_posture
@@ -182,6 +183,8 @@ class CyclePlanner:
                  controller: WholeBodyController, stand: PostureSolution,
                  reaction_s: float) -> None:
         self.spec, self.skeleton, self.urdf = spec, skeleton, urdf
+        self.obstacles = tuple(ClearanceBox.from_rpy(b.center_m, b.size_m, b.rpy_deg)
+                               for b in spec.boxes)
         self.controller, self.stand = controller, stand
         self._zero = np.zeros(controller.model.nv)
         self.frames = controller.config.hand_frames
@@ -336,7 +339,7 @@ class CyclePlanner:
             start=with_arm_of(self.posture, self.stand, frame[0], self.controller.model,
                               self.skeleton.arm_joint_names(frame[0])),
             target_rotation=self._palm(self.stand, frame).rotation,
-            hold_hands=self._others(frame))
+            hold_hands=self._others(frame), obstacles=self.obstacles)
         fingers = (-self._palm(self.posture, frame).rotation[:, 2],
                    -self._palm(end, frame).rotation[:, 2])
         vias = reach_vias(hand, rest, self.spec.boxes, fingers, self.fingertip_m)
@@ -372,7 +375,7 @@ class CyclePlanner:
                  for r in sample_angles_rad(*PICK_ROLL_DEG)]
         return comfortable_reach(self.urdf, self.skeleton, self.controller.model, poses,
                                  hand=frame, start=self.posture,
-                                 hold_hands=self._others(frame)).pose
+                                 hold_hands=self._others(frame), obstacles=self.obstacles).pose
 
     def _clip_palm(self, frame: str, point: FloatArray, direction: FloatArray
                    ) -> tuple[FloatArray, FloatArray]:
@@ -403,7 +406,8 @@ class CyclePlanner:
         choice = comfortable_reach(self.urdf, self.skeleton, self.controller.model, poses,
                                    hand=frame, start=self.posture,
                                    hold_hands=self._others(frame),
-                                   hand_force_n=-insert.clip_force_n * direction)
+                                   hand_force_n=-insert.clip_force_n * direction,
+                                   obstacles=self.obstacles)
         self.yaws[frame], self.rolls[frame] = angles[choice.index]
 
     def _solve(self, frame: str, target: FloatArray, rotation: FloatArray | None = None,
@@ -413,10 +417,11 @@ class CyclePlanner:
         if rotation is None:
             return reach_posture(self.urdf, self.skeleton, target, hand=frame,
                                  start=self.posture, hand_force_n=force,
-                                 hold_hands=self._others(frame))
+                                 hold_hands=self._others(frame), obstacles=self.obstacles)
         return comfortable_reach(self.urdf, self.skeleton, self.controller.model,
                                  [HandPose(target, rotation)], hand=frame, start=self.posture,
-                                 hand_force_n=force, hold_hands=self._others(frame)).solution
+                                 hand_force_n=force, hold_hands=self._others(frame),
+                                 obstacles=self.obstacles).solution
 
     def _go(self, frame: str, points: list[FloatArray], target_size: float,
             action: ActionSpec, how: str, rotation: FloatArray | None = None,
