@@ -179,29 +179,22 @@ def _during(r: Run, actions: tuple[str, ...], after_s: float = 0.0) -> np.ndarra
 
 @pytest.mark.parametrize("name", (*SHIPPED, RAISED))
 def test_the_trunk_stays_upright_or_leans_forward(runs, name):
-    # Issue 14 asks for [-1, 20] deg throughout. Met outside the returns to rest; during the
-    # returns the controller still extends the lumbar spine and hips while the hand comes back
-    # over the table's edge close to the chest (references upright: the posture solver's thorax
-    # bound), down to -3.4 deg (before: -4.5 to -5.3 deg), and in the two-handed cycle the
-    # right hand's return while the left holds its part leans the trunk forward to 22 deg
-    # (docs/validation/postures.md, not done).
-    r = runs[name]
-    trunk = r.trunk_deg()
-    back = _during(r, ("return",), after_s=0.5)  # and the trunk's recovery after it
-    assert float(trunk[~back].min()) >= -1.0
-    assert float(trunk.min()) >= -4.0
-    if name != "low_bin_clip":  # the low bin's pick needs a forward lean
-        assert float(trunk[~back].max()) <= 20.0
-        assert float(trunk.max()) <= 25.0
+    # Issue 14's [-1, 20] deg throughout. Forward: the posture solver's 18 deg ceiling (the low
+    # bin's pick 30.6 -> 18.8 deg, the two-handed right return 21.7 -> 18.6). Backward: the
+    # feedforward QP's trunk floor (the overhead return, where the controller extended the
+    # spine to help the hand back over the table's edge, -3.8 -> -0.2 deg).
+    trunk = runs[name].trunk_deg()
+    assert float(trunk.min()) >= -1.0, float(trunk.min())
+    assert float(trunk.max()) <= 20.0, float(trunk.max())
 
 
-def test_the_low_bin_pick_is_where_the_trunk_leans_beyond_20_deg(runs):
-    # The task needs it: the bin's parts lie below the hanging hand.
+def test_the_low_bin_pick_leans_to_the_ceiling_and_no_further(runs):
+    # Unbounded, the posture solver leant 30.6 deg to the bin's second part (below the
+    # hanging hand, 0.39 m ahead); within the 18 deg ceiling the arm takes the rest.
     r = runs["low_bin_clip"]
-    trunk = r.trunk_deg()
-    lean = trunk > 20.0
-    assert lean.any() and np.all(_during(r, ("reach", "grasp", "move"))[lean])
-    assert float(trunk.max()) < 50.0
+    pick = _during(r, ("reach", "grasp"))
+    lean = float(r.trunk_deg()[pick].max())
+    assert 15.0 < lean <= 20.0, lean
 
 
 def test_iso11226_findings_state_their_zone_tolerance(runs):

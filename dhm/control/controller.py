@@ -54,6 +54,7 @@ from dhm.control.feedforward import (
 from dhm.control.qp import DEFAULT_SOLVER, WarmStart, check_solver
 from dhm.control.state import RobotState, compute_state
 from dhm.control.tasks import ComTask, FrameTask, Gains, PostureTask
+from dhm.control.trunk_floor import trunk_floor_row
 from dhm.errors import InputError
 
 FloatArray = npt.NDArray[np.float64]
@@ -140,6 +141,9 @@ class ControllerConfig:
             both QPs handed to DAQP directly; ``"reference"``: the formulation before issue 15
             (tau a variable, 108 variables, both QPs through qpsolvers), kept for the
             side-by-side benchmark (``dhm.sim.bench``). The same optimum either way.
+        trunk_floor_rad: Smallest forward inclination of the thorax the feedforward QP
+            allows (:func:`dhm.control.trunk_floor.trunk_floor_row`) [rad]; None: no bound
+            (the seed experiments and the benchmark; the work cycles set upright, 0).
     """
 
     solver: str = DEFAULT_SOLVER
@@ -163,6 +167,7 @@ class ControllerConfig:
     pinv_damping: float = 0.15
     control_dt_s: float = 0.01
     formulation: Literal["reduced", "reference"] = "reduced"
+    trunk_floor_rad: float | None = None
 
     def __post_init__(self) -> None:
         if self.formulation not in ("reduced", "reference"):
@@ -324,7 +329,9 @@ class WholeBodyController:
             expected = j_end.T @ self.expected_hand_wrench
         reduced = cfg.formulation == "reduced"
         ff_args = (state, self.tasks, self.contacts, cfg.friction, self.torque_limits_nm,
-                   cfg.regularisation, j_c, expected, self.joint_limits, self.limit_braking)
+                   cfg.regularisation, j_c, expected, self.joint_limits, self.limit_braking,
+                   None if cfg.trunk_floor_rad is None
+                   else trunk_floor_row(state, cfg.torso_frame, cfg.trunk_floor_rad))
         ff = (solve_reduced_feedforward(build_reduced_feedforward_qp(*ff_args), cfg.solver,
                                         self._warm[0])
               if reduced else solve_feedforward(build_feedforward_qp(*ff_args), cfg.solver))

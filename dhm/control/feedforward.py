@@ -35,6 +35,7 @@ from dhm.control.contacts import FootContact, FrictionModel, stacked_friction
 from dhm.control.qp import UNBOUNDED, DenseQP, WarmStart, sense_flags, solve
 from dhm.control.state import RobotState
 from dhm.control.tasks import Task, task_objective
+from dhm.control.trunk_floor import TrunkFloorRow
 
 FloatArray = npt.NDArray[np.float64]
 GRAVITY_M_S2 = 9.81
@@ -146,7 +147,8 @@ def build_feedforward_qp(state: RobotState, tasks: tuple[Task, ...],
                          j_c: FloatArray | None = None,
                          expected_generalised_force: FloatArray | None = None,
                          joint_limits: tuple[FloatArray, FloatArray] | None = None,
-                         limit_braking: FloatArray | float = MAX_LIMIT_BRAKING
+                         limit_braking: FloatArray | float = MAX_LIMIT_BRAKING,
+                         trunk_floor: TrunkFloorRow | None = None
                          ) -> FeedforwardQP:
     """Assemble eq. 25-26 at ``state``.
 
@@ -163,6 +165,8 @@ def build_feedforward_qp(state: RobotState, tasks: tuple[Task, ...],
         joint_limits: Lower and upper joint angles (nv - 6) [rad], to bound qdd.
         limit_braking: Largest braking those bounds may demand, per joint or for all [rad/s^2]
             (:func:`joint_limit_accelerations`).
+        trunk_floor: ``row @ qdd >= lower``, the thorax kept from inclining back
+            (:func:`dhm.control.trunk_floor.trunk_floor_row`); None: no such bound.
     """
     nv = state.nv
     na = nv - N_ROOT
@@ -198,6 +202,9 @@ def build_feedforward_qp(state: RobotState, tasks: tuple[Task, ...],
     g_f, h_f = stacked_friction(contacts, friction)
     g = np.zeros((g_f.shape[0], n))
     g[:, nv + na:] = g_f
+    if trunk_floor is not None:
+        g = np.vstack([g, np.concatenate([-trunk_floor.row, np.zeros(na + nf)])])
+        h_f = np.append(h_f, -trunk_floor.lower)
     big = 1e6
     qdd_lo, qdd_hi = np.full(nv, -big), np.full(nv, big)
     if joint_limits is not None:
@@ -255,7 +262,8 @@ def build_reduced_feedforward_qp(state: RobotState, tasks: tuple[Task, ...],
                                  j_c: FloatArray | None = None,
                                  expected_generalised_force: FloatArray | None = None,
                                  joint_limits: tuple[FloatArray, FloatArray] | None = None,
-                                 limit_braking: FloatArray | float = MAX_LIMIT_BRAKING
+                                 limit_braking: FloatArray | float = MAX_LIMIT_BRAKING,
+                                 trunk_floor: TrunkFloorRow | None = None
                                  ) -> ReducedFeedforwardQP:
     """Eq. 25-26 at ``state`` with tau eliminated; arguments as :func:`build_feedforward_qp`."""
     nv = state.nv
@@ -284,11 +292,15 @@ def build_reduced_feedforward_qp(state: RobotState, tasks: tuple[Task, ...],
     g_f, h_f = stacked_friction(contacts, friction)
     feet = [state.frames[ct.frame] for ct in contacts]
     n_feet = 6 * len(feet)
-    rows = np.zeros((g_f.shape[0] + t_map.shape[0] + N_ROOT + n_feet, n))
+    n_trunk = 0 if trunk_floor is None else 1
+    rows = np.zeros((g_f.shape[0] + t_map.shape[0] + n_trunk + N_ROOT + n_feet, n))
     rows[:g_f.shape[0], nv:] = g_f
     r = g_f.shape[0]
     rows[r:r + t_map.shape[0]] = t_map
     r += t_map.shape[0]
+    if trunk_floor is not None:
+        rows[r, :nv] = trunk_floor.row
+        r += 1
     rows[r:r + N_ROOT, :nv] = state.mass_matrix[:N_ROOT]
     rows[r:r + N_ROOT, nv:] = -j_c[:, :N_ROOT].T
     rows[r + N_ROOT:, :nv] = np.vstack([f.jacobian for f in feet])
@@ -300,9 +312,11 @@ def build_reduced_feedforward_qp(state: RobotState, tasks: tuple[Task, ...],
         lo, hi = joint_limit_accelerations(state.q[7:], state.v[N_ROOT:], *joint_limits,
                                            max_braking=limit_braking)
         qdd_lo[N_ROOT:], qdd_hi[N_ROOT:] = np.maximum(lo, -big), np.minimum(hi, big)
-    upper = np.concatenate([qdd_hi, h_f, torque_limits_nm - t0, b_eq])
+    trunk_hi = np.full(n_trunk, UNBOUNDED)
+    trunk_lo = np.array([trunk_floor.lower]) if trunk_floor is not None else np.zeros(0)
+    upper = np.concatenate([qdd_hi, h_f, torque_limits_nm - t0, trunk_hi, b_eq])
     lower = np.concatenate([qdd_lo, np.full(len(h_f), -UNBOUNDED), -torque_limits_nm - t0,
-                            b_eq])
+                            trunk_lo, b_eq])
     qp = DenseQP(p, c, rows, upper, lower, sense_flags(len(upper) - len(b_eq), len(b_eq)), nv)
     return ReducedFeedforwardQP(qp, t_map, t0, nv)
 

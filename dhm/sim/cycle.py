@@ -38,6 +38,7 @@ from dhm.control.controller import (
     two_hand_chain,
 )
 from dhm.control.posture import RELAXED_ELBOW_FLEXION_RAD
+from dhm.control.trunk_floor import TRUNK_FLOOR_RAD
 from dhm.errors import InputError
 from dhm.planning import reaction_time
 from dhm.sim.controller_overrides import configure_controller
@@ -103,8 +104,11 @@ def cycle_controller_config(spec: CycleSpec) -> ControllerConfig:
     frames = spec.palm_frames
     rho = hand_chain(frames[0][0]) if len(frames) == 1 else two_hand_chain()
     second = frames[1] if len(frames) > 1 else None
+    # The trunk is kept from inclining back in the simulation too (not only in the
+    # references): a returning hand once extended the spine to -3.8 deg (measured).
     return configure_controller(ControllerConfig(hand_frame=frames[0],
-                                                 second_hand_frame=second, rho_joints=rho),
+                                                 second_hand_frame=second, rho_joints=rho,
+                                                 trunk_floor_rad=TRUNK_FLOOR_RAD),
                                 spec.controller)
 
 
