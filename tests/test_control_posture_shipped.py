@@ -138,6 +138,22 @@ def test_the_hand_rising_over_the_table_edge_is_where_the_wrist_reaches_its_limi
     assert np.all(r.palm("right")[on, 0] < 0.25)
 
 
+def test_the_overhead_return_follows_its_path_through_its_posed_via_point(runs):
+    # Interpolated between its end postures alone, the reference arm was far from the path down
+    # from the roof panel: the hand lagged up to 90 mm and the wrist sat on its extension and
+    # radial limits for 1.1 s of the return. Posed at its via-point: 3 mm, 0.2 s.
+    r = runs["overhead_panel_clip"]
+    back = _during(r, ("return",))
+    err = np.linalg.norm(r.a.hand_m - r.a.hand_ref_m, axis=1)[back]
+    assert float(err.max()) < 0.01, float(err.max())
+    on = np.zeros(len(r.t), dtype=bool)
+    for dof in ARM:
+        lo, hi = r.limits_deg("right", dof)
+        x = r.deg("right", dof)
+        on |= (x <= lo + ON_LIMIT_DEG) | (x >= hi - ON_LIMIT_DEG)
+    assert float(np.sum(on & back)) * (r.t[1] - r.t[0]) < 0.4
+
+
 def _polyline_distance(points: np.ndarray, polyline: list[np.ndarray]) -> np.ndarray:
     best = np.full(len(points), np.inf)
     for a, b in zip(polyline, polyline[1:], strict=False):

@@ -216,10 +216,13 @@ def sample_angles_rad(half_range_deg: float, step_deg: float) -> tuple[float, ..
 
 @dataclass(frozen=True)
 class HandPose:
-    """A candidate palm target: position [m] and orientation (3, 3) in the world."""
+    """A candidate palm target: position [m] and orientation (3, 3) in the world.
+
+    ``rotation`` None leaves the palm's orientation free (the comfort task then sets it).
+    """
 
     position_m: FloatArray
-    rotation: FloatArray
+    rotation: FloatArray | None
 
 
 @dataclass(frozen=True)
@@ -246,9 +249,10 @@ def _candidate_cost(model: pin.Model, data: pin.Data, sol: PostureSolution, pose
                     hand: str, hold_hands: Sequence[str]) -> tuple[float, ArmComfort | None]:
     """A solved candidate's cost (inf, None when the palm misses the orientation)."""
     pin.framesForwardKinematics(model, data, sol.q)
-    turn = pin.log3(data.oMf[model.getFrameId(hand)].rotation.T @ pose.rotation)
-    if float(np.linalg.norm(turn)) > ORIENTATION_TOLERANCE_RAD:
-        return float("inf"), None
+    if pose.rotation is not None:
+        turn = pin.log3(data.oMf[model.getFrameId(hand)].rotation.T @ pose.rotation)
+        if float(np.linalg.norm(turn)) > ORIENTATION_TOLERANCE_RAD:
+            return float("inf"), None
     comfort = arm_comfort(model, sol.q, hand[0])
     up = data.oMf[model.getFrameId("thorax")].rotation[:, 2]
     lean = float(np.arccos(np.clip(up[2], -1.0, 1.0)))

@@ -34,6 +34,7 @@ from dhm.control.posture import PostureSolution, reach_posture
 from dhm.control.state import FrameState
 from dhm.errors import InputError
 from dhm.planning import movement_time, plan_hand_trajectory
+from dhm.sim.cycle_detours import Detour, DetourContext, plan_detour
 from dhm.sim.cycle_loads import Clip, ClipPush, HeldPart
 from dhm.sim.cycle_paths import (
     clearing_path,
@@ -334,23 +335,42 @@ class CyclePlanner:
         trial 2 with that elbow straight and its wrist on its flexion limit).
         """
         hand, rest = self.at[frame], self.rest[frame]
+        hanging = with_arm_of(self.posture, self.stand, frame[0], self.controller.model,
+                              self.skeleton.arm_joint_names(frame[0]))
         end = self.stand if all(self.resting.values()) else reach_posture(
-            self.urdf, self.skeleton, rest, hand=frame,
-            start=with_arm_of(self.posture, self.stand, frame[0], self.controller.model,
-                              self.skeleton.arm_joint_names(frame[0])),
+            self.urdf, self.skeleton, rest, hand=frame, start=hanging,
             target_rotation=self._palm(self.stand, frame).rotation,
             hold_hands=self._others(frame), obstacles=self.obstacles)
         fingers = (-self._palm(self.posture, frame).rotation[:, 2],
                    -self._palm(end, frame).rotation[:, 2])
-        vias = reach_vias(hand, rest, self.spec.boxes, fingers, self.fingertip_m)
-        self._go(frame, [hand, *vias, rest], REST_TARGET_M, action,
-                 f"3D Fitts law over the path, rest zone {REST_TARGET_M * 100:.0f} cm", end=end)
+        # The via posture is solved from the return's start and from it with the arm hanging.
+        detour = self._detour(frame, hand, rest, fingers, start_posture=hanging)
+        self._go(frame, [hand, *detour.vias_m, rest], REST_TARGET_M, action,
+                 f"3D Fitts law over the path, rest zone {REST_TARGET_M * 100:.0f} cm", end=end,
+                 via_postures=detour.postures)
 
     # --- shared steps -----------------------------------------------------------------------
 
     def _palm(self, posture: PostureSolution, frame: str) -> FrameState:
         """``frame``'s pose in ``posture`` (at rest)."""
         return self.controller.state(posture.q, self._zero).frames[frame]
+
+    def _detour(self, frame: str, start: FloatArray, end: FloatArray,
+                fingers: tuple[FloatArray, FloatArray],
+                start_posture: PostureSolution | None = None) -> Detour:
+        """A return's via-points, posed (``dhm.sim.cycle_detours``) while the other hands rest.
+
+        Posed while the left hand held its part, the two-handed cycle's right return drove the
+        holding arm onto its limits and the p50 woman's QP failed (9.79 s, measured).
+        """
+        if all(self.resting[f] for f in self._others(frame)):
+            return plan_detour(DetourContext(self.urdf, self.skeleton, self.controller.model,
+                                             frame, self.posture, self._others(frame),
+                                             self.spec.boxes, self.fingertip_m,
+                                             self.obstacles, start_posture), start, end,
+                               fingers)
+        return Detour(tuple(reach_vias(start, end, self.spec.boxes, fingers, self.fingertip_m)),
+                      ())
 
     def _others(self, frame: str) -> tuple[str, ...]:
         """The other working palms (they keep their place while ``frame`` acts)."""
@@ -425,8 +445,13 @@ class CyclePlanner:
 
     def _go(self, frame: str, points: list[FloatArray], target_size: float,
             action: ActionSpec, how: str, rotation: FloatArray | None = None,
-            end: PostureSolution | None = None, force: FloatArray | None = None) -> None:
-        """A Fitts-timed movement through ``points`` to a solved (or given) end posture."""
+            end: PostureSolution | None = None, force: FloatArray | None = None,
+            via_postures: tuple[PostureSolution, ...] = ()) -> None:
+        """A Fitts-timed movement through ``points`` to a solved (or given) end posture.
+
+        ``via_postures``: the body's postures at the first via-points (``dhm.sim.
+        cycle_detours``); the movement's references pass through them.
+        """
         target = points[-1]
         new = end if end is not None else self._solve(frame, target, rotation, force)
         path = float(sum(np.linalg.norm(b - a) for a, b in zip(points, points[1:],
@@ -441,13 +466,20 @@ class CyclePlanner:
                                      for a, b in zip(keys, keys[1:], strict=False)])
         turn = pin.log3(f0.rotation.T @ f1.rotation)
         rotations = [f0.rotation @ pin.exp3(turn * (d / lengths[-1])) for d in lengths]
+        for k, posture in enumerate(via_postures):
+            rotations[1 + k] = self._palm(posture, frame).rotation
         traj = plan_hand_trajectory(keys, rotations, duration)
+        n = len(via_postures)
         self.motions.append(MotionPlan(PoseTargets.of(self.controller, self.posture.q),
                                        PoseTargets.of(self.controller, new.q), traj, self.t,
                                        duration, orientation_from_posture=True,
                                        hand_index=self._index[frame],
                                        arm_posture_factor=1.0 if action.action == "reach"
-                                       else PATH_ARM_POSTURE_FACTOR))
+                                       else PATH_ARM_POSTURE_FACTOR,
+                                       via=tuple(PoseTargets.of(self.controller, p.q)
+                                                 for p in via_postures),
+                                       via_s=tuple(float(t)
+                                                   for t in traj.position.knots_s[1:1 + n])))
         self.segments.append(Segment(action, self.t, duration, tuple(target), how,
                                      tuple(tuple(float(x) for x in v) for v in points[1:-1])))
         self.posture, self.at[frame] = new, np.asarray(f1.position_m)
