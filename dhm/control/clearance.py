@@ -1,11 +1,12 @@
 """The trunk kept clear of the workstation in the posture solver.
 
-A reach that may not lean the trunk far (:mod:`dhm.control.upright`) can still bring the hand
-forward by pushing the hips forward; a short operator's pelvis and abdomen then press on the
-table's near edge, which no person does and which the simulation turns into a contact that
-tips the body (measured: a 1.51 m woman in the two-handed cycle). :class:`BodyClearance` is
-the hard inequality that keeps the trunk's solids a stated distance from the workstation's
-boxes, so such a reach is solved with a deeper lean instead.
+A reach that leans the trunk little (:mod:`dhm.control.upright`) brings the hand forward by
+pushing the hips forward; a short operator's abdomen then goes into the table's near edge,
+which no person does and which the simulation would turn into a contact (a 1.52 m woman
+reaching 42 cm beyond a table's edge at her abdomen's height: 0.8 cm from it unbounded;
+tests/test_control_clearance.py). :class:`BodyClearance` is the hard inequality that keeps
+the trunk's solids a stated distance from the workstation's boxes, so such a reach is solved
+with a deeper lean instead.
 """
 
 from __future__ import annotations

@@ -22,11 +22,12 @@ import placo
 #: -1.0 deg as the arm rose to the raised panel (measured).
 TRUNK_FRAME = "thorax"
 TRUNK_MIN_INCLINATION_RAD = float(np.radians(1.5))
-#: The largest forward inclination a reach gives the thorax first [rad]: 18 deg, 2 deg inside
-#: ISO 11226's acceptable zone (0-20 deg) for the controller's tracking, as the floor keeps
-#: 1.5 deg. Unbounded, the low bin's pick leant the trunk 30.6 deg where 18 deg and the arm
-#: reach the same part (measured); :func:`dhm.control.posture.reach_posture` lifts the bound
-#: for a target that needs a deeper lean.
+#: The largest forward inclination of the thorax a reach is solved within when its free
+#: posture leans further [rad]: 18 deg, 2 deg inside ISO 11226's acceptable zone (0-20 deg) for
+#: the controller's tracking, as the floor keeps 1.5 deg. Unbounded, the low bin's pick leant
+#: the trunk 30.6 deg where 18 deg and the arm reach the same part (measured);
+#: :func:`dhm.control.posture.reach_posture` keeps the free posture for a target that needs
+#: the deeper lean.
 TRUNK_MAX_INCLINATION_RAD = float(np.radians(18.0))
 
 
