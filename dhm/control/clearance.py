@@ -106,9 +106,10 @@ class BodyClearance:
         self.rows = max(1, len(self.points_m) * len(self.boxes) * _ROWS_PER_PAIR)
         # Each solid's bounding sphere in its link frame: a link whose sphere is far from every
         # box is skipped without looking at its points (most steps of most reaches).
-        self._spheres = {link: (p.mean(axis=0), float(np.linalg.norm(p - p.mean(axis=0),
-                                                                       axis=1).max()))
-                         for link, p in self.points_m.items()}
+        self._centres = [p.mean(axis=0) for p in self.points_m.values()]
+        self._radii = np.array([float(np.linalg.norm(p - c, axis=1).max())
+                                for p, c in zip(self.points_m.values(), self._centres,
+                                                strict=True)])
         nq = robot.model.nq
         self.constraint = solver.add_joint_space_half_spaces_constraint(
             np.zeros((self.rows, nq)), np.ones(self.rows))
@@ -116,15 +117,17 @@ class BodyClearance:
 
     def _near_links(self, within_m: float) -> list[tuple[str, FloatArray]]:
         """Links whose bounding sphere comes within ``within_m`` of a box, with world points."""
-        out = []
-        for link, (centre, radius) in self._spheres.items():
-            t = self.robot.get_T_world_frame(link)
-            c = t[:3, :3] @ centre + t[:3, 3]
+        poses = [self.robot.get_T_world_frame(link) for link in self.points_m]
+        centres = np.array([t[:3, :3] @ self._centres[i] + t[:3, 3]
+                            for i, t in enumerate(poses)])
+        near = np.zeros(len(poses), dtype=bool)
+        for box in self.boxes:
             # The largest per-axis excess is a lower bound of the distance to a box.
-            if any(float(np.max(np.abs((c - box.center_m) @ box.rotation) - box.half_size_m))
-                   < radius + within_m for box in self.boxes):
-                out.append((link, self.points_m[link] @ t[:3, :3].T + t[:3, 3]))
-        return out
+            excess = np.max(np.abs((centres - box.center_m) @ box.rotation) - box.half_size_m,
+                            axis=1)
+            near |= excess < self._radii + within_m
+        return [(link, self.points_m[link] @ t[:3, :3].T + t[:3, 3])
+                for link, t, close in zip(self.points_m, poses, near, strict=True) if close]
 
     def violation(self) -> float:
         """Sum of the points' shortfalls below the clearance [m] (0 when satisfied)."""
