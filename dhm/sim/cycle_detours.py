@@ -146,11 +146,14 @@ def plan_detour(ctx: DetourContext, start_m: FloatArray, end_m: FloatArray,
 
 
 def _posed_in_turn(ctx: DetourContext, vias: list[FloatArray]) -> Detour:
-    """:func:`clearing_path`'s via-points, each posed from the one before."""
+    """:func:`clearing_path`'s via-points, each posed from the one before (all or none)."""
     postures: list[PostureSolution] = []
     for via in vias:
         try:
-            postures.append(ctx.comfortable(via, postures[-1] if postures else None)[1])
+            cost, posture = ctx.comfortable(via, postures[-1] if postures else None)
         except ReachError:
             return Detour(tuple(vias), ())
+        if cost >= MAX_VIA_COST:
+            return Detour(tuple(vias), ())
+        postures.append(posture)
     return Detour(tuple(vias), tuple(postures))
