@@ -43,3 +43,22 @@ def table_target(sex: str, percentile: int) -> np.ndarray:
     skeleton, _ = body(sex, percentile)
     hand = standing(sex, percentile).frame_positions_m["r_palm"]
     return np.array([0.4, hand[1], 0.53 * skeleton.subject.stature_m])
+
+
+def moving_state(ctrl: WholeBodyController, sex: str = "female", percentile: int = 5, *,
+                 seed: int = 3, speed: float = 0.3, noise: float = 0.05,
+                 lean_rad: float = 0.0):
+    """A state near standing: joints perturbed by ``noise`` [rad], random velocities of scale
+    ``speed``, and the whole body pitched ``lean_rad`` forward about the world y axis."""
+    import pinocchio as pin
+
+    rng = np.random.default_rng(seed)
+    q = standing(sex, percentile).q.copy()
+    nj = q.shape[0] - 7
+    q[7:] += rng.normal(scale=noise, size=nj)
+    q[7:] = np.clip(q[7:], ctrl.model.lowerPositionLimit[7:], ctrl.model.upperPositionLimit[7:])
+    if lean_rad:
+        root = pin.Quaternion(q[3:7]).toRotationMatrix()
+        q[3:7] = pin.Quaternion(pin.exp3(np.array([0.0, lean_rad, 0.0])) @ root).coeffs()
+    v = rng.normal(scale=speed, size=ctrl.model.nv)
+    return ctrl.state(q, v)

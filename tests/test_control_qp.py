@@ -31,21 +31,12 @@ from dhm.errors import (
     SolverNotFoundError,
 )
 
-from .control_fixtures import controller, standing
+from .control_fixtures import controller, moving_state, standing
 
 
 @pytest.fixture(scope="module")
 def ctrl():
     return controller("female", 5)
-
-
-def _moving_state(ctrl, seed=3):
-    rng = np.random.default_rng(seed)
-    q = standing("female", 5).q.copy()
-    q[7:] += rng.normal(scale=0.05, size=39)
-    q[7:] = np.clip(q[7:], ctrl.model.lowerPositionLimit[7:], ctrl.model.upperPositionLimit[7:])
-    v = rng.normal(scale=0.3, size=45)
-    return ctrl.state(q, v)
 
 
 def test_friction_pyramid_keeps_forces_inside_the_cone_with_margin():
@@ -63,7 +54,7 @@ def test_friction_pyramid_keeps_forces_inside_the_cone_with_margin():
 
 
 def test_corner_jacobian_matches_finite_differences(ctrl):
-    state = _moving_state(ctrl)
+    state = moving_state(ctrl)
     foot = ctrl.contacts[0]
     j = foot.force_jacobian(state)
     eps = 1e-7
@@ -82,7 +73,7 @@ def test_corner_jacobian_matches_finite_differences(ctrl):
 
 
 def test_frame_task_target_is_pd_minus_drift(ctrl):
-    state = _moving_state(ctrl)
+    state = moving_state(ctrl)
     task = FrameTask("r_palm", 1.0, Gains(100.0, 20.0))
     f = state.frames["r_palm"]
     task.set_reference(f.position_m + [0.01, 0.0, 0.0], f.rotation)
@@ -98,7 +89,7 @@ def test_frame_task_target_is_pd_minus_drift(ctrl):
 
 
 def test_com_drift_is_the_com_acceleration_at_zero_qdd(ctrl):
-    state = _moving_state(ctrl)
+    state = moving_state(ctrl)
     model, data = ctrl.model, ctrl.model.createData()
     qdd = np.random.default_rng(4).normal(size=45)
     pin.centerOfMass(model, data, state.q, state.v, qdd)
@@ -134,7 +125,7 @@ def test_feedforward_torques_are_inverse_dynamics_with_the_contact_forces(ctrl):
 
 
 def test_feedforward_solution_holds_while_moving(ctrl):
-    state = _moving_state(ctrl)
+    state = moving_state(ctrl)
     sol = solve_feedforward(build_feedforward_qp(state, ctrl.tasks, ctrl.contacts,
                                                  ctrl.config.friction, ctrl.torque_limits_nm),
                             "daqp")
@@ -176,7 +167,7 @@ def test_backend_errors_are_wrapped_by_cause_and_keep_the_backend_exception(monk
 
 @pytest.mark.parametrize("moving", [False, True])
 def test_feedback_qp_balances_the_root_and_tracks_feasible_wrenches(ctrl, moving):
-    state = (_moving_state(ctrl) if moving
+    state = (moving_state(ctrl) if moving
              else ctrl.state(standing("female", 5).q, np.zeros(45)))
     ff = solve_feedforward(build_feedforward_qp(state, ctrl.tasks, ctrl.contacts,
                                                 ctrl.config.friction, ctrl.torque_limits_nm),
@@ -370,7 +361,7 @@ def test_the_arms_may_brake_harder_than_the_contact_carried_joints(ctrl):
 def test_feedforward_with_tau_eliminated_has_the_same_optimum(ctrl, solver):
     """69 variables (qdd, f) instead of 108 (qdd, tau, f): the same solution, torque bounds
     included (a torque bound cut to 60 % of the free optimum's largest torque binds)."""
-    state = _moving_state(ctrl)
+    state = moving_state(ctrl)
     args = (state, ctrl.tasks, ctrl.contacts, ctrl.config.friction)
     rest = (ctrl.config.regularisation, None, None, ctrl.joint_limits, ctrl.limit_braking)
     free = solve_feedforward(build_feedforward_qp(*args, ctrl.torque_limits_nm, *rest), "daqp")
@@ -397,7 +388,7 @@ def test_feedforward_with_tau_eliminated_has_the_same_optimum(ctrl, solver):
 
 def test_dense_feedback_qp_is_the_qpsolvers_one(ctrl):
     """The feedback QP handed to DAQP directly solves to what qpsolvers gives."""
-    state = _moving_state(ctrl)
+    state = moving_state(ctrl)
     ff = solve_feedforward(build_feedforward_qp(state, ctrl.tasks, ctrl.contacts,
                                                 ctrl.config.friction, ctrl.torque_limits_nm),
                            "daqp")
@@ -413,7 +404,7 @@ def test_dense_feedback_qp_is_the_qpsolvers_one(ctrl):
 
 def test_state_mass_matrix_is_the_full_symmetric_crba(ctrl):
     """compute_state takes M from computeAllTerms as is: both triangles must be filled."""
-    state = _moving_state(ctrl)
+    state = moving_state(ctrl)
     m = pin.crba(ctrl.model, ctrl.model.createData(), state.q)
     m = np.triu(m) + np.triu(m, 1).T
     np.testing.assert_allclose(state.mass_matrix, m, atol=1e-12)
@@ -427,8 +418,8 @@ def test_warm_started_daqp_finds_the_cold_optimum(ctrl):
 
     args = (ctrl.tasks, ctrl.contacts, ctrl.config.friction, ctrl.torque_limits_nm,
             ctrl.config.regularisation, None, None, ctrl.joint_limits, ctrl.limit_braking)
-    first = build_reduced_feedforward_qp(_moving_state(ctrl, seed=3), *args).qp
-    second = build_reduced_feedforward_qp(_moving_state(ctrl, seed=8), *args).qp
+    first = build_reduced_feedforward_qp(moving_state(ctrl, seed=3), *args).qp
+    second = build_reduced_feedforward_qp(moving_state(ctrl, seed=8), *args).qp
     warm = WarmStart()
     solve(first, "daqp", "test", warm)
     assert warm.flags is not None and np.count_nonzero(warm.flags & ACTIVE) > 0

@@ -19,24 +19,12 @@ from dhm.control.trunk_floor import (
     up_axis_forward_acceleration,
 )
 
-from .control_fixtures import controller, standing
+from .control_fixtures import controller, moving_state, standing
 
 
 @pytest.fixture(scope="module")
 def ctrl():
     return controller("female", 5)
-
-
-def _state(ctrl, lean_rad=0.0, seed=3, speed=0.3, noise=0.05):
-    rng = np.random.default_rng(seed)
-    q = standing("female", 5).q.copy()
-    q[7:] += rng.normal(scale=noise, size=39)
-    q[7:] = np.clip(q[7:], ctrl.model.lowerPositionLimit[7:], ctrl.model.upperPositionLimit[7:])
-    # Pitch the whole body about the world y axis (the root's orientation) by lean_rad.
-    root = pin.Quaternion(q[3:7]).toRotationMatrix()
-    q[3:7] = pin.Quaternion(pin.exp3(np.array([0.0, lean_rad, 0.0])) @ root).coeffs()
-    v = rng.normal(scale=speed, size=45)
-    return ctrl.state(q, v)
 
 
 def _up_x(ctrl, q) -> float:
@@ -46,7 +34,7 @@ def _up_x(ctrl, q) -> float:
 
 
 def test_the_up_axis_acceleration_matches_finite_differences(ctrl):
-    state = _state(ctrl)
+    state = moving_state(ctrl)
     qdd = np.random.default_rng(5).normal(size=45)
     row, bias = up_axis_forward_acceleration(state, "thorax")
     h = 1e-4
@@ -60,7 +48,7 @@ def test_the_up_axis_acceleration_matches_finite_differences(ctrl):
 def test_the_bound_lands_on_the_floor_is_loose_far_above_it_and_capped_below_it(ctrl):
     t = TRUNK_FLOOR_HORIZON_S
     for lean in (0.02, 0.3, -0.1):
-        state = _state(ctrl, lean_rad=lean, speed=0.05, noise=0.0)
+        state = moving_state(ctrl, lean_rad=lean, speed=0.05, noise=0.0)
         fs = state.frames["thorax"]
         u_x = fs.rotation[0, 2]
         du_x = float(np.cross(fs.velocity[3:], fs.rotation[:, 2])[0])
@@ -78,7 +66,7 @@ def test_the_bound_lands_on_the_floor_is_loose_far_above_it_and_capped_below_it(
 
 def test_the_feedforward_qp_keeps_a_backward_pulled_thorax_at_the_floor(ctrl):
     # The torso task asks the thorax to tip back 10 deg; the posture task holds the rest.
-    state = _state(ctrl, seed=4, speed=0.0)
+    state = moving_state(ctrl, seed=4, speed=0.0)
     torso = ctrl.torso_task
     fs = state.frames["thorax"]
     torso.set_reference(fs.position_m, pin.exp3(np.array([0.0, -0.17, 0.0])) @ fs.rotation)
