@@ -16,7 +16,7 @@ from dhm.control.trunk_floor import (
     TRUNK_FLOOR_HORIZON_S,
     TRUNK_FLOOR_MAX_BRAKING,
     trunk_floor_row,
-    up_axis_forward_acceleration,
+    up_axis_motion,
 )
 
 from .control_fixtures import controller, moving_state, standing
@@ -36,11 +36,14 @@ def _up_x(ctrl, q) -> float:
 def test_the_up_axis_acceleration_matches_finite_differences(ctrl):
     state = moving_state(ctrl)
     qdd = np.random.default_rng(5).normal(size=45)
-    row, bias = up_axis_forward_acceleration(state, "thorax")
+    m = up_axis_motion(state, "thorax")
+    row, bias = m.row, m.bias
     h = 1e-4
     at = [_up_x(ctrl, pin.integrate(ctrl.model, state.q, state.v * t + 0.5 * qdd * t * t))
           for t in (-h, 0.0, h)]
     fd = (at[0] - 2.0 * at[1] + at[2]) / h**2
+    assert m.value == pytest.approx(at[1], abs=1e-12)
+    assert m.rate == pytest.approx((at[2] - at[0]) / (2.0 * h), rel=1e-4, abs=1e-6)
     assert row @ qdd + bias == pytest.approx(fd, rel=1e-4, abs=1e-4)
     assert abs(bias) > 1e-3  # the velocity terms are there, and checked
 
@@ -52,7 +55,7 @@ def test_the_bound_lands_on_the_floor_is_loose_far_above_it_and_capped_below_it(
         fs = state.frames["thorax"]
         u_x = fs.rotation[0, 2]
         du_x = float(np.cross(fs.velocity[3:], fs.rotation[:, 2])[0])
-        row, bias = up_axis_forward_acceleration(state, "thorax")
+        row, bias = up_axis_motion(state, "thorax")[2:]
         bound = trunk_floor_row(state, "thorax", 0.0)
         need = bound.lower + bias  # the smallest ddu_x allowed
         if lean == -0.1:  # past the floor: brought back at the capped rate
@@ -73,7 +76,7 @@ def test_the_feedforward_qp_keeps_a_backward_pulled_thorax_at_the_floor(ctrl):
     try:
         args = (state, ctrl.tasks, ctrl.contacts, ctrl.config.friction, ctrl.torque_limits_nm,
                 ctrl.config.regularisation, None, None, ctrl.joint_limits, ctrl.limit_braking)
-        row, bias = up_axis_forward_acceleration(state, "thorax")
+        row, bias = up_axis_motion(state, "thorax")[2:]
         free = solve_reduced_feedforward(build_reduced_feedforward_qp(*args), "daqp")
         floor = trunk_floor_row(state, "thorax", 0.0)
         assert row @ free.qdd < floor.lower - 1.0  # unbounded, it tips back

@@ -43,23 +43,37 @@ class TrunkFloorRow(NamedTuple):
     lower: float
 
 
-def up_axis_forward_acceleration(state: RobotState, frame: str) -> tuple[FloatArray, float]:
-    """The forward component of a frame's up axis, ``ddu_x = row @ qdd + bias``.
+class UpAxisMotion(NamedTuple):
+    """The forward component ``u_x`` of a frame's up axis and its derivatives.
 
-    With ``u`` the frame's up axis in the world, ``w`` its angular velocity and ``a = J_w qdd
-    + drift_w`` its angular acceleration: ``du = w x u`` and ``ddu = a x u + w x (w x u)``, so
-    ``ddu_x = (u_z J_wy - u_y J_wz) qdd + (u_z drift_wy - u_y drift_wz) + (w x (w x u))_x``.
+    Attributes:
+        value: ``u_x`` [-] (the sine of the forward inclination).
+        rate: ``du_x`` [1/s].
+        row: (nv,) coefficients of ``ddu_x = row @ qdd + bias`` [-].
+        bias: Its part at ``qdd = 0`` [1/s^2].
+    """
 
-    Returns:
-        ``row`` (nv,) [-] and ``bias`` [1/s^2].
+    value: float
+    rate: float
+    row: FloatArray
+    bias: float
+
+
+def up_axis_motion(state: RobotState, frame: str) -> UpAxisMotion:
+    """``u_x``, ``du_x`` and ``ddu_x = row @ qdd + bias`` of a frame's up axis ``u``.
+
+    With ``w`` the frame's angular velocity and ``a = J_w qdd + drift_w`` its angular
+    acceleration: ``du = w x u`` and ``ddu = a x u + w x du``, so ``ddu_x = (u_z J_wy - u_y
+    J_wz) qdd + (u_z drift_wy - u_y drift_wz) + (w x du)_x``.
     """
     fs = state.frames[frame]
     u = fs.rotation[:, 2]
     w = fs.velocity[3:]
     jw, dw = fs.jacobian[3:], fs.drift[3:]
+    du = np.cross(w, u)
     row = u[2] * jw[1] - u[1] * jw[2]
-    bias = u[2] * dw[1] - u[1] * dw[2] + float(np.cross(w, np.cross(w, u))[0])
-    return np.asarray(row, dtype=float), float(bias)
+    bias = u[2] * dw[1] - u[1] * dw[2] + float(np.cross(w, du)[0])
+    return UpAxisMotion(float(u[0]), float(du[0]), np.asarray(row, dtype=float), float(bias))
 
 
 def trunk_floor_row(state: RobotState, frame: str, floor_rad: float = TRUNK_FLOOR_RAD,
@@ -67,9 +81,9 @@ def trunk_floor_row(state: RobotState, frame: str, floor_rad: float = TRUNK_FLOO
                     max_braking: float = TRUNK_FLOOR_MAX_BRAKING) -> TrunkFloorRow:
     """``u_x + du_x T + ddu_x T^2 / 2 >= sin(floor)``, linear in qdd.
 
-    ``ddu_x`` from :func:`up_axis_forward_acceleration`. The demanded ``ddu_x`` is at most
-    ``max_braking``: a state already past the floor (pushed there by contacts or tracking) is
-    brought back at that rate, never made infeasible.
+    ``ddu_x`` from :func:`up_axis_motion`. The demanded ``ddu_x`` is at most ``max_braking``: a
+    state already past the floor (pushed there by contacts or tracking) is brought back at that
+    rate, never made infeasible.
 
     Args:
         state: Robot state (``frame`` among its frames).
@@ -78,14 +92,11 @@ def trunk_floor_row(state: RobotState, frame: str, floor_rad: float = TRUNK_FLOO
         horizon_s: T [s].
         max_braking: Largest demanded recovery acceleration of ``u_x`` [1/s^2].
     """
-    fs = state.frames[frame]
-    u = fs.rotation[:, 2]
-    du_x = float(np.cross(fs.velocity[3:], u)[0])
-    row, bias = up_axis_forward_acceleration(state, frame)
+    m = up_axis_motion(state, frame)
     t = horizon_s
-    need = 2.0 * (np.sin(floor_rad) - u[0] - du_x * t) / t**2
-    return TrunkFloorRow(row, float(min(need, max_braking) - bias))
+    need = 2.0 * (np.sin(floor_rad) - m.value - m.rate * t) / t**2
+    return TrunkFloorRow(m.row, float(min(need, max_braking) - m.bias))
 
 
 __all__ = ["TRUNK_FLOOR_HORIZON_S", "TRUNK_FLOOR_MAX_BRAKING", "TRUNK_FLOOR_RAD",
-           "TrunkFloorRow", "trunk_floor_row", "up_axis_forward_acceleration"]
+           "TrunkFloorRow", "UpAxisMotion", "trunk_floor_row", "up_axis_motion"]
