@@ -110,6 +110,7 @@ class BodyClearance:
         self._radii = np.array([float(np.linalg.norm(p - c, axis=1).max())
                                 for p, c in zip(self.points_m.values(), self._centres,
                                                 strict=True)])
+        self._cache: tuple[FloatArray, list[FloatArray], FloatArray] | None = None
         nq = robot.model.nq
         self.constraint = solver.add_joint_space_half_spaces_constraint(
             np.zeros((self.rows, nq)), np.ones(self.rows))
@@ -117,17 +118,22 @@ class BodyClearance:
 
     def _near_links(self, within_m: float) -> list[tuple[str, FloatArray]]:
         """Links whose bounding sphere comes within ``within_m`` of a box, with world points."""
-        poses = [self.robot.get_T_world_frame(link) for link in self.points_m]
-        centres = np.array([t[:3, :3] @ self._centres[i] + t[:3, 3]
-                            for i, t in enumerate(poses)])
-        near = np.zeros(len(poses), dtype=bool)
-        for box in self.boxes:
-            # The largest per-axis excess is a lower bound of the distance to a box.
-            excess = np.max(np.abs((centres - box.center_m) @ box.rotation) - box.half_size_m,
-                            axis=1)
-            near |= excess < self._radii + within_m
+        q = np.asarray(self.robot.state.q)
+        if self._cache is None or not np.array_equal(self._cache[0], q):
+            # Once per state: the step's update and the merit after it read the same one.
+            poses = [self.robot.get_T_world_frame(link) for link in self.points_m]
+            centres = np.array([t[:3, :3] @ self._centres[i] + t[:3, 3]
+                                for i, t in enumerate(poses)])
+            gap = np.full(len(poses), np.inf)
+            for box in self.boxes:
+                # The largest per-axis excess is a lower bound of the distance to a box.
+                excess = np.max(np.abs((centres - box.center_m) @ box.rotation)
+                                - box.half_size_m, axis=1)
+                gap = np.minimum(gap, excess - self._radii)
+            self._cache = (q.copy(), poses, gap)
+        _, poses, gap = self._cache
         return [(link, self.points_m[link] @ t[:3, :3].T + t[:3, 3])
-                for link, t, close in zip(self.points_m, poses, near, strict=True) if close]
+                for link, t, g in zip(self.points_m, poses, gap, strict=True) if g < within_m]
 
     def violation(self) -> float:
         """Sum of the points' shortfalls below the clearance [m] (0 when satisfied)."""
