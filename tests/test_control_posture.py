@@ -435,3 +435,27 @@ def test_a_reused_body_keeps_no_state_between_solves(kin, skeletons, urdf_paths,
     reused = reach_posture(urdf, sk, target, start=back)
     assert posture_solver.cached_body.cache_info().hits >= 2
     np.testing.assert_array_equal(reused.q, fresh.q)
+
+
+def test_a_joint_held_by_one_solve_is_free_again_in_the_next(kin, skeletons, urdf_paths,
+                                                             standing):
+    # A via-point solve while the other hand holds its part keeps the trunk at its start
+    # angles (dhm.sim.cycle_detours). The next reach, which narrows nothing there, must find
+    # the posture a fresh load finds: resetting only the joints the current solve narrowed
+    # left the trunk held, and the two-handed cycle's left-hand postures changed.
+    from dhm.control import posture_solver
+
+    key = BODIES[0]
+    k, sk, urdf = kin[key], skeletons[key], urdf_paths[key]
+    target = table_target(sk)
+    posture_solver.cached_body.cache_clear()
+    fresh = reach_posture(urdf, sk, target, start=standing[key])
+    held = {j: (k.joint(standing[key].q, j) - 1e-4, k.joint(standing[key].q, j) + 1e-4)
+            for j in ("lumbar_flexion", "thoracic_flexion", "r_hip_flexion",
+                      "l_hip_flexion")}
+    pinned = reach_posture(urdf, sk, target, start=standing[key], joint_limits=held)
+    for j, (lo, hi) in held.items():
+        assert lo - 1e-9 <= k.joint(pinned.q, j) <= hi + 1e-9, j
+    assert np.max(np.abs(pinned.q - fresh.q)) > 1e-3  # the held joints mattered
+    again = reach_posture(urdf, sk, target, start=standing[key])
+    np.testing.assert_array_equal(again.q, fresh.q)

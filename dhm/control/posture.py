@@ -259,7 +259,7 @@ def _reach_merit(body: _Body, hand: str, target: FloatArray, target_rotation: Fl
 
 def _narrow_limits(body: _Body, joint_limits: Mapping[str, tuple[float, float]]) -> None:
     """Give PlaCo the model's arm and upright-bounded limits, then narrow ``joint_limits``."""
-    body.reset_limits(tuple(j for j in joint_limits if j in body.joint_names))
+    body.reset_limits()
     for j, (lo, hi) in joint_limits.items():
         if j not in body.joint_names:
             raise InputError(f"joint_limits: unknown joint {j!r}")
@@ -267,7 +267,7 @@ def _narrow_limits(body: _Body, joint_limits: Mapping[str, tuple[float, float]])
         lo, hi = max(float(lo), float(body.lower[i])), min(float(hi), float(body.upper[i]))
         if not lo <= hi:
             raise InputError(f"joint_limits: empty range for {j!r}")
-        body.robot.set_joint_limits(j, lo, hi)
+        body.narrow(j, lo, hi)
 
 
 def _add_joint_targets(solver: placo.KinematicsSolver, body: _Body,
@@ -440,10 +440,14 @@ def _reach_solver(body: _Body, q_start: FloatArray, feet: dict[str, pin.SE3],
     robot.state.q = body.to_placo(q_start)
     _narrow_limits(body, goal.joint_limits)
     for j in UPRIGHT_BOUNDED_JOINTS:
-        # From the model's limits, not the robot's: a cached body keeps the last narrowing.
+        # From the model's limits, not the robot's: a cached body keeps the last narrowing;
+        # within the caller's narrowing of the joint, if any.
         lo, hi = body.lower[body.idx_q(j)], body.upper[body.idx_q(j)]
-        robot.set_joint_limits(j, max(float(lo), min(0.0, float(q_start[body.idx_q(j)]))),
-                               float(hi))
+        lo = max(float(lo), min(0.0, float(q_start[body.idx_q(j)])))
+        if j in goal.joint_limits:
+            lo = min(max(lo, float(goal.joint_limits[j][0])), float(goal.joint_limits[j][1]))
+            hi = min(float(hi), float(goal.joint_limits[j][1]))
+        robot.set_joint_limits(j, lo, float(hi))
     solver = placo.KinematicsSolver(robot)
     solver.enable_joint_limits(True)
     _add_support(solver, feet, regions)

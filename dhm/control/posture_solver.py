@@ -120,17 +120,25 @@ class PostureBody:
         self.lower = self.model.lowerPositionLimit.copy()
         self.upper = self.model.upperPositionLimit.copy()
         self.arm_joints = tuple(j for j in self.joint_names if joint_group(j) == "arm")
+        self._narrowed: set[str] = set()
 
-    def reset_limits(self, others: Sequence[str] = ()) -> None:
-        """Give PlaCo back the model's limits of the joints a reach narrows.
+    def reset_limits(self) -> None:
+        """Give PlaCo back the model's limits of every joint a solve may have narrowed.
 
-        Args:
-            others: Joints narrowed by a caller's ``joint_limits``, besides
-                :data:`UPRIGHT_BOUNDED_JOINTS` and the arms.
+        Those are :data:`UPRIGHT_BOUNDED_JOINTS`, the arms and whatever :meth:`narrow` was
+        given since the last reset. (Resetting only the current solve's narrowed joints left a
+        trunk held by an earlier solve held in the next ones: the same reach then gave another
+        posture after a different history, measured.)
         """
-        for j in (*UPRIGHT_BOUNDED_JOINTS, *self.arm_joints, *others):
+        for j in (*UPRIGHT_BOUNDED_JOINTS, *self.arm_joints, *sorted(self._narrowed)):
             i = self.idx_q(j)
             self.robot.set_joint_limits(j, float(self.lower[i]), float(self.upper[i]))
+        self._narrowed.clear()
+
+    def narrow(self, joint: str, lower_rad: float, upper_rad: float) -> None:
+        """Set PlaCo's limits of ``joint`` until the next :meth:`reset_limits` [rad]."""
+        self._narrowed.add(joint)
+        self.robot.set_joint_limits(joint, float(lower_rad), float(upper_rad))
 
     def to_placo(self, q: FloatArray) -> FloatArray:
         """A Pinocchio configuration in PlaCo's joint order."""
