@@ -69,6 +69,27 @@ class Run:
                 grasp = None
         return mask
 
+    def climb(self, side: str) -> np.ndarray:
+        """Samples of one hand's reaches before its palm first passes over a table's edge.
+
+        The near edge of the boxes the reach passes over (tops below the palm's highest
+        point in the reach).
+        """
+        palm, mask = self.palm(side), np.zeros(self.t.shape, dtype=bool)
+        for x in self.a.actions:
+            if x.hand != side or x.action != "reach":
+                continue
+            during = np.flatnonzero((self.t >= x.start_s)
+                                    & (self.t <= x.start_s + x.duration_s))
+            top = float(np.max(palm[during, 2]))
+            below = [b for b in self.spec.boxes if b.center_m[2] + b.size_m[2] / 2 < top]
+            if not below:
+                continue
+            edge = min(b.center_m[0] - b.size_m[0] / 2 for b in below)
+            over = np.flatnonzero(palm[during, 0] >= edge)
+            mask[during[:over[0]] if len(over) else during] = True
+        return mask
+
     def palm(self, side: str) -> np.ndarray:
         return self.a.hand_m if side == self.a.working_hand else self.a.other_hand_m
 
@@ -100,17 +121,23 @@ def runs(tmp_path_factory) -> dict[str, Run]:
     return {name: Run(name, tmp) for name in (*SHIPPED, RAISED)}
 
 
-@pytest.mark.parametrize("name", SHIPPED)
-def test_no_working_arm_joint_stays_on_its_limit_while_it_holds_a_part(runs, name):
+@pytest.mark.parametrize("name", (*SHIPPED, RAISED))
+def test_no_working_arm_joint_stays_on_its_limit_beyond_the_forced_climb(runs, name):
+    # Issue 14's 2 % of the cycle, over the whole cycle but the climb of a reach from the
+    # hanging hand over the table's edge, where the geometry forces the wrist's ulnar limit
+    # (test_the_hand_rising_over_the_table_edge_is_where_the_wrist_reaches_its_limit).
     r = runs[name]
+    dt = r.t[1] - r.t[0]
     for side in r.hands:
-        held = r.held(side)
+        climb = r.climb(side)
         for dof in ARM:
             lo, hi = r.limits_deg(side, dof)
             x = r.deg(side, dof)
             on = (x <= lo + ON_LIMIT_DEG) | (x >= hi - ON_LIMIT_DEG)
-            share = float(np.sum(on & held)) * (r.t[1] - r.t[0]) / r.a.cycle_time_s
+            share = float(np.sum(on & ~climb)) * dt / r.a.cycle_time_s
             assert share <= 0.02, (side, dof, share)
+            held = float(np.sum(on & r.held(side))) * dt / r.a.cycle_time_s
+            assert held <= 0.02, (side, dof, held)
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -124,18 +151,21 @@ def test_wrist_and_forearm_stay_within_ocra_criteria_from_grasp_to_release(runs,
         assert float(np.mean(np.abs(pro) > 60.0)) < 0.10, side
 
 
-def test_the_hand_rising_over_the_table_edge_is_where_the_wrist_reaches_its_limit(runs):
+@pytest.mark.parametrize("name", ("instrument_panel_clip", "two_hand_clip"))
+def test_the_hand_rising_over_the_table_edge_is_where_the_wrist_reaches_its_limit(runs, name):
     # Where the geometry forces an awkward wrist: the table's near edge is 0.20 m ahead and
-    # 0.12 m above the resting palm, so the first reach climbs close to the body before it
-    # goes forward, and the hand's orientation reference (read from the joint-interpolated
-    # reference posture) then needs the ulnar limit. It happens outside the held part of the
-    # cycle, while the palm is still behind the table's edge.
-    r = runs["instrument_panel_clip"]
-    lo, _ = r.limits_deg("right", "wrist_deviation")
-    on = r.deg("right", "wrist_deviation") <= lo + ON_LIMIT_DEG
-    assert on.any()
-    assert not np.any(on & r.held("right"))
-    assert np.all(r.palm("right")[on, 0] < 0.25)
+    # 0.12 m above the resting palm, so the first reach climbs close to the body with the
+    # fingers hanging before it goes forward (no comfortable via posture clears the edge:
+    # test_sim_cycle_detours), and the folded arm then needs the ulnar limit. It happens
+    # outside the held part of the cycle, while the palm is still behind the table's edge; in
+    # the two-handed cycle for both hands' reaches (0.49 and 0.33 s), nowhere else.
+    r = runs[name]
+    for side in r.hands:
+        lo, _ = r.limits_deg(side, "wrist_deviation")
+        on = r.deg(side, "wrist_deviation") <= lo + ON_LIMIT_DEG
+        assert on.any(), side
+        assert not np.any(on & r.held(side)), side
+        assert np.all(r.climb(side)[on]), side
 
 
 def test_the_overhead_return_follows_its_path_through_its_posed_via_point(runs):

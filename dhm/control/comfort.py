@@ -32,7 +32,7 @@ given order and ties keep the earlier one.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -265,7 +265,9 @@ def comfortable_reach(urdf_path: Path, skeleton: Skeleton, model: pin.Model,
                       start: PostureSolution, hand_force_n: Sequence[float] | None = None,
                       hold_hands: Sequence[str] = (), tolerance_m: float = 0.01,
                       comfort_weight: float = COMFORT_TASK_WEIGHT,
-                      obstacles: Sequence[ClearanceBox] = ()) -> ComfortChoice:
+                      obstacles: Sequence[ClearanceBox] = (),
+                      joint_limits: Mapping[str, tuple[float, float]] | None = None
+                      ) -> ComfortChoice:
     """The candidate palm pose whose posture gives the least discomfort.
 
     The cost of a candidate: the discomfort (:func:`arm_comfort`) of the working arm and of
@@ -288,6 +290,8 @@ def comfortable_reach(urdf_path: Path, skeleton: Skeleton, model: pin.Model,
         tolerance_m: Largest accepted palm position error [m].
         comfort_weight: Scale of the comfort task in each solve (0: none).
         obstacles: Boxes the trunk keeps clear of, see :func:`reach_posture`.
+        joint_limits: Narrower limits of other joints in every solve, name -> (lower, upper)
+            [rad], e.g. a trunk held at its angles (see :func:`reach_posture`).
 
     Returns:
         The least-discomfort candidate (the earliest on a tie).
@@ -310,7 +314,8 @@ def comfortable_reach(urdf_path: Path, skeleton: Skeleton, model: pin.Model,
             targets |= neutral_targets(model, side, comfort_weight)
         narrowed |= comfort_limits(model, side)
     first_error: ReachError | None = None
-    for limits in (narrowed, None):
+    extra = dict(joint_limits or {})
+    for limits in (narrowed | extra, extra or None):
         best: tuple[float, int, PostureSolution, ArmComfort] | None = None
         costs: list[float] = []
         for i, pose in enumerate(candidates):

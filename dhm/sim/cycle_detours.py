@@ -16,6 +16,12 @@ via-point is left free, so the comfort task sets it (a person lifting a hand ove
 the wrist straight); a posture with an arm joint near its limit (discomfort over
 :data:`MAX_VIA_COST`) is not posed, and the posture's finger direction is checked against the
 obstacle, a via-point the posed hand would strike being dropped.
+
+While another hand holds its part, only the working arm (and the legs, for balance) moves in
+the via solve (``hold_body``): the references interpolate the joints between the postures, so
+a trunk or holding arm posed differently at the via-point would carry the held hand away from
+its place. In the two-handed cycle the right return then follows its path with the wrist off
+its limits (it was on the ulnar limit 0.51 s unposed).
 """
 
 from __future__ import annotations
@@ -31,6 +37,7 @@ from dhm.body import Skeleton
 from dhm.control.clearance import ClearanceBox
 from dhm.control.comfort import HandPose, comfortable_reach
 from dhm.control.posture import PostureSolution
+from dhm.control.posture_solver import joint_group
 from dhm.errors import ReachError
 from dhm.sim.cycle_paths import clearing_path, path_clears, reach_vias, via_candidates
 from dhm.sim.cycle_spec import BoxSpec
@@ -44,6 +51,8 @@ FloatArray = npt.NDArray[np.float64]
 #: her chest from above) and her QP failed in that return; the p50 woman's posed via-point
 #: costs 1.8e3.
 MAX_VIA_COST = 1e4
+#: Half-width of the range a held joint keeps about its start angle in a via solve [rad].
+HELD_JOINT_HALF_WIDTH_RAD = 1e-4
 
 
 @dataclass(frozen=True)
@@ -76,6 +85,8 @@ class DetourContext:
         obstacles: The boxes the trunk keeps clear of (``reach_posture``).
         alternative_start: A second posture to solve each via posture from (the return's
             start with the arm hanging); the less uncomfortable answer counts.
+        hold_body: Only the working arm and the legs move in the via solve (another hand
+            holds its part): the trunk, the head and the other arms keep their start angles.
     """
 
     urdf: Path
@@ -88,6 +99,7 @@ class DetourContext:
     fingertip_m: float
     obstacles: tuple[ClearanceBox, ...] = ()
     alternative_start: PostureSolution | None = None
+    hold_body: bool = False
 
     def fingers(self, posture: PostureSolution) -> FloatArray:
         """The finger direction (the palm frame's -z) in ``posture``."""
@@ -102,11 +114,27 @@ class DetourContext:
         Raises:
             ReachError: It is not reached.
         """
+        begin = start or self.start
         choice = comfortable_reach(self.urdf, self.skeleton, self.model,
                                    [HandPose(np.asarray(via, dtype=float), None)],
-                                   hand=self.hand, start=start or self.start,
-                                   hold_hands=self.hold_hands, obstacles=self.obstacles)
+                                   hand=self.hand, start=begin,
+                                   hold_hands=self.hold_hands, obstacles=self.obstacles,
+                                   joint_limits=self.held_joints(begin) or None)
         return choice.costs[0], choice.solution
+
+    def held_joints(self, start: PostureSolution) -> dict[str, tuple[float, float]]:
+        """With ``hold_body``, the joints kept at their ``start`` angles [rad]; else none."""
+        if not self.hold_body:
+            return {}
+        held = {}
+        for name in self.model.names[2:]:
+            group = joint_group(name)
+            if group in ("spine_flexion", "spine_twist", "neck") or (
+                    group == "arm" and name[0] != self.hand[0]):
+                angle = float(start.q[self.model.joints[self.model.getJointId(name)].idx_q])
+                held[name] = (angle - HELD_JOINT_HALF_WIDTH_RAD,
+                              angle + HELD_JOINT_HALF_WIDTH_RAD)
+        return held
 
 
 def plan_detour(ctx: DetourContext, start_m: FloatArray, end_m: FloatArray,

@@ -358,19 +358,17 @@ class CyclePlanner:
     def _detour(self, frame: str, start: FloatArray, end: FloatArray,
                 fingers: tuple[FloatArray, FloatArray],
                 start_posture: PostureSolution | None = None) -> Detour:
-        """A return's via-points, posed (``dhm.sim.cycle_detours``) while the other hands rest.
+        """A return's via-points, posed (``dhm.sim.cycle_detours``).
 
-        Posed while the left hand held its part, the two-handed cycle's right return drove the
-        holding arm onto its limits and the p50 woman's QP failed (9.79 s, measured).
+        While another hand holds its part only this arm moves in the via solve: posed with
+        the whole body, the two-handed cycle's right return drove the holding arm onto its
+        limits and the p50 woman's QP failed (9.79 s, measured).
         """
-        if all(self.resting[f] for f in self._others(frame)):
-            return plan_detour(DetourContext(self.urdf, self.skeleton, self.controller.model,
-                                             frame, self.posture, self._others(frame),
-                                             self.spec.boxes, self.fingertip_m,
-                                             self.obstacles, start_posture), start, end,
-                               fingers)
-        return Detour(tuple(reach_vias(start, end, self.spec.boxes, fingers, self.fingertip_m)),
-                      ())
+        holding = not all(self.resting[f] for f in self._others(frame))
+        return plan_detour(DetourContext(self.urdf, self.skeleton, self.controller.model,
+                                         frame, self.posture, self._others(frame),
+                                         self.spec.boxes, self.fingertip_m, self.obstacles,
+                                         start_posture, hold_body=holding), start, end, fingers)
 
     def _others(self, frame: str) -> tuple[str, ...]:
         """The other working palms (they keep their place while ``frame`` acts)."""
