@@ -260,6 +260,23 @@ def _candidate_cost(model: pin.Model, data: pin.Data, sol: PostureSolution, pose
             + TRUNK_WEIGHT * (lean / TRUNK_RANGE_RAD) ** 2), comfort
 
 
+def _comfort_tasks(model: pin.Model, sides: Sequence[str], comfort_weight: float
+                   ) -> tuple[dict[str, tuple[float, float]], dict[str, tuple[float, float]]]:
+    """The comfort joint targets and narrowed ranges of the arms on ``sides``.
+
+    The arms of the held hands too: a palm held in place while the other hand works keeps
+    its pose, not its joint angles, and its wrist drifted onto its limits as the trunk moved
+    (two-handed cycle, measured).
+    """
+    targets: dict[str, tuple[float, float]] = {}
+    narrowed: dict[str, tuple[float, float]] = {}
+    for side in sides:
+        if comfort_weight > 0.0:
+            targets |= neutral_targets(model, side, comfort_weight)
+        narrowed |= comfort_limits(model, side)
+    return targets, narrowed
+
+
 def comfortable_reach(urdf_path: Path, skeleton: Skeleton, model: pin.Model,
                       candidates: Sequence[HandPose], *, hand: str,
                       start: PostureSolution, hand_force_n: Sequence[float] | None = None,
@@ -303,16 +320,8 @@ def comfortable_reach(urdf_path: Path, skeleton: Skeleton, model: pin.Model,
     if not candidates:
         raise InputError("comfortable_reach needs at least one candidate pose")
     data = model.createData()
-    # The arms of the held hands too: a palm held in place while the other hand works keeps
-    # its pose, not its joint angles, and its wrist drifted onto its limits as the trunk moved
-    # (two-handed cycle, measured).
-    sides = (hand[0], *(h[0] for h in hold_hands))
-    targets: dict[str, tuple[float, float]] = {}
-    narrowed: dict[str, tuple[float, float]] = {}
-    for side in sides:
-        if comfort_weight > 0.0:
-            targets |= neutral_targets(model, side, comfort_weight)
-        narrowed |= comfort_limits(model, side)
+    targets, narrowed = _comfort_tasks(model, (hand[0], *(h[0] for h in hold_hands)),
+                                       comfort_weight)
     first_error: ReachError | None = None
     extra = dict(joint_limits or {})
     for limits in (narrowed | extra, extra or None):
