@@ -17,6 +17,7 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
+from dhm.body.base_frame import cross
 from dhm.control.state import RobotState
 
 FloatArray = npt.NDArray[np.float64]
@@ -70,9 +71,9 @@ def up_axis_motion(state: RobotState, frame: str) -> UpAxisMotion:
     u = fs.rotation[:, 2]
     w = fs.velocity[3:]
     jw, dw = fs.jacobian[3:], fs.drift[3:]
-    du = np.cross(w, u)
+    du = cross(w, u)  # the same products as np.cross, without its per-call overhead
     row = u[2] * jw[1] - u[1] * jw[2]
-    bias = u[2] * dw[1] - u[1] * dw[2] + float(np.cross(w, du)[0])
+    bias = u[2] * dw[1] - u[1] * dw[2] + float(w[1] * du[2] - w[2] * du[1])
     return UpAxisMotion(float(u[0]), float(du[0]), np.asarray(row, dtype=float), float(bias))
 
 

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
+from dhm.body.base_frame import cross
 from dhm.body.engines import EngineBridge
 from dhm.body.pybullet_quiet import pb
 from dhm.errors import InputError, UnknownNameError
@@ -354,7 +355,7 @@ class World:
             if part.frame == frame:
                 weight = np.array([0.0, 0.0, -part.mass_kg * self.config.gravity_m_s2])
                 arm = self.part_position_m(name) - self.frame_position_m(frame)
-                out += np.concatenate([weight, np.cross(arm, weight)])
+                out += np.concatenate([weight, cross(arm, weight)])
         for load in self.loads:
             if load.frame != frame:
                 continue
