@@ -46,6 +46,28 @@ def box_corners(center_m: Sequence[float], size_m: Sequence[float],
     return np.asarray(center_m, dtype=float) + (_CORNER_SIGNS * half) @ rotation.T
 
 
+def _box_excess(points_m: npt.ArrayLike, center_m: Sequence[float], rot: FloatArray,
+                half_size_m: Sequence[float]
+                ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The points in the box frame and their excess over the half sizes [m].
+
+    Returns the local points, the per-axis excess, its positive part and that part's length
+    (the distance of the points outside the box).
+    """
+    local = (np.asarray(points_m, dtype=float).reshape(-1, 3) - np.asarray(center_m)) @ rot
+    excess = np.abs(local) - np.asarray(half_size_m, dtype=float)
+    outside = np.maximum(excess, 0.0)
+    return local, excess, outside, np.linalg.norm(outside, axis=1)
+
+
+def box_distance(points_m: npt.ArrayLike, center_m: Sequence[float], rotation: npt.ArrayLike,
+                 half_size_m: Sequence[float]) -> FloatArray:
+    """The distances of :func:`box_signed_distance` alone (no gradient) [m]."""
+    _, excess, _, dist_out = _box_excess(points_m, center_m, np.asarray(rotation, dtype=float),
+                                         half_size_m)
+    return np.where(dist_out <= 0.0, np.max(excess, axis=1), dist_out)
+
+
 def box_signed_distance(points_m: npt.ArrayLike, center_m: Sequence[float],
                         rotation: npt.ArrayLike, half_size_m: Sequence[float]
                         ) -> tuple[FloatArray, FloatArray]:
@@ -65,11 +87,7 @@ def box_signed_distance(points_m: npt.ArrayLike, center_m: Sequence[float],
         (n,) distances [m] (negative inside) and (n, 3) unit gradients in the world.
     """
     rot = np.asarray(rotation, dtype=float)
-    half = np.asarray(half_size_m, dtype=float)
-    local = (np.asarray(points_m, dtype=float).reshape(-1, 3) - np.asarray(center_m)) @ rot
-    excess = np.abs(local) - half
-    outside = np.maximum(excess, 0.0)
-    dist_out = np.linalg.norm(outside, axis=1)
+    local, excess, outside, dist_out = _box_excess(points_m, center_m, rot, half_size_m)
     grad_local = np.sign(local) * outside / np.maximum(dist_out, 1e-12)[:, None]
     inside = dist_out <= 0.0
     if np.any(inside):

@@ -459,3 +459,21 @@ def test_a_joint_held_by_one_solve_is_free_again_in_the_next(kin, skeletons, urd
     assert np.max(np.abs(pinned.q - fresh.q)) > 1e-3  # the held joints mattered
     again = reach_posture(urdf, sk, target, start=standing[key])
     np.testing.assert_array_equal(again.q, fresh.q)
+
+
+def test_a_polygons_precomputed_edges_give_its_signed_distances():
+    # The reach merit tests the CoM against each support region's edges, computed once per
+    # solve: the same distances as from the polygon itself, bit for bit, in and out.
+    from dhm.control.support import edges_signed_distance, polygon_edges
+
+    hexagon = np.array([[0.0, 0.0], [0.2, 0.0], [0.25, 0.1], [0.2, 0.3], [0.0, 0.3],
+                        [-0.05, 0.1]])
+    edges = polygon_edges(hexagon)
+    points = np.random.default_rng(3).uniform(-0.2, 0.4, size=(200, 2))
+    signs = set()
+    for p in points:
+        d = polygon_signed_distance(hexagon, p)
+        signs.add(d > 0.0)
+        assert edges_signed_distance(edges, p) == d
+    assert signs == {True, False}
+    assert polygon_signed_distance(hexagon, [0.1, 0.05]) == pytest.approx(0.05)  # the bottom edge

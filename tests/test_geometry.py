@@ -5,7 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from dhm.geometry import box_corners, box_signed_distance, convex_hull_ccw, rpy_matrix
+from dhm.geometry import (
+    box_corners,
+    box_distance,
+    box_signed_distance,
+    convex_hull_ccw,
+    rpy_matrix,
+)
 
 
 def _signed_area(polygon):
@@ -96,3 +102,15 @@ def test_box_signed_distance_gradient_matches_finite_differences():
               - box_signed_distance(pts - step, centre, rot, half)[0]) / (2 * h)
         assert np.allclose(fd, n[:, axis], atol=1e-5)
     assert np.any(d < 0.0) and np.any(d > 0.0)
+
+
+def test_box_distance_is_box_signed_distance_without_the_gradient():
+    # The clearance's violation check reads distances only; they must be the same numbers,
+    # bit for bit, inside and outside the box (the posture solves stay the same).
+    rng = np.random.default_rng(7)
+    rotation = rpy_matrix(np.radians([10.0, -20.0, 35.0]))
+    points = rng.uniform(-0.6, 0.6, size=(500, 3))
+    center, half = [0.05, -0.02, 0.1], [0.2, 0.1, 0.3]
+    d, _ = box_signed_distance(points, center, rotation, half)
+    assert np.any(d < 0.0) and np.any(d > 0.0)
+    np.testing.assert_array_equal(box_distance(points, center, rotation, half), d)

@@ -20,7 +20,7 @@ import placo
 
 from dhm.body.shapes import trunk_vertices
 from dhm.body.skeleton import Skeleton
-from dhm.geometry import box_signed_distance, rpy_matrix
+from dhm.geometry import box_distance, box_signed_distance, rpy_matrix
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -140,7 +140,7 @@ class BodyClearance:
         out = 0.0
         for _, world in self._near_links(self.clearance_m):
             for box in self.boxes:
-                d, _ = box_signed_distance(world, box.center_m, box.rotation, box.half_size_m)
+                d = box_distance(world, box.center_m, box.rotation, box.half_size_m)
                 out += float(np.sum(np.maximum(0.0, self.clearance_m - d)))
         return out
 

@@ -37,7 +37,9 @@ from dhm.control.posture_solver import joint_group as _joint_group
 from dhm.control.posture_solver import posture_body as _body
 from dhm.control.support import (
     FOOT_FRAMES,
+    edges_signed_distance,
     loaded_com_polygon,
+    polygon_edges,
     polygon_signed_distance,
     support_polygon,
     support_regions,
@@ -224,9 +226,9 @@ def _reach_merit(body: _Body, hand: str, target: FloatArray, target_rotation: Fl
     """
     groups = [(w, np.array([body.placo_idx_q(j) for j in body.joint_names
                             if _joint_group(j) == g])) for g, w in _REACH_GROUP_WEIGHTS.items()]
-    q_ref = body.to_placo(q_start)
-    robot = body.robot
+    q_ref, robot = body.to_placo(q_start), body.robot
     extra = [(body.placo_idx_q(j), angle, w) for j, (angle, w) in (joint_targets or {}).items()]
+    region_edges = [(polygon_edges(polygon), margin) for polygon, margin in regions]
 
     def merit() -> float:
         q_now = np.asarray(robot.state.q)
@@ -248,8 +250,8 @@ def _reach_merit(body: _Body, hand: str, target: FloatArray, target_rotation: Fl
         drift = sum(_pose_error(pin.SE3(robot.get_T_world_frame(f)), feet[f]) ** 2
                     for f in FOOT_FRAMES)
         com = robot.com_world()[:2]
-        drift += sum(max(0.0, margin - polygon_signed_distance(polygon, com)) ** 2
-                     for polygon, margin in regions)
+        drift += sum(max(0.0, margin - edges_signed_distance(edges, com)) ** 2
+                     for edges, margin in region_edges)
         if bounds is not None:
             drift += bounds.violation()
         return cost + _LM_CONSTRAINT_WEIGHT * drift
@@ -440,8 +442,7 @@ def _reach_solver(body: _Body, q_start: FloatArray, feet: dict[str, pin.SE3],
     robot.state.q = body.to_placo(q_start)
     _narrow_limits(body, goal.joint_limits)
     for j in UPRIGHT_BOUNDED_JOINTS:
-        # From the model's limits, not the robot's: a cached body keeps the last narrowing;
-        # within the caller's narrowing of the joint, if any.
+        # The model's limits (a cached body keeps the last narrowing), within the caller's.
         lo, hi = body.lower[body.idx_q(j)], body.upper[body.idx_q(j)]
         lo = max(float(lo), min(0.0, float(q_start[body.idx_q(j)])))
         if j in goal.joint_limits:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache, lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -48,8 +48,12 @@ UPRIGHT_BOUNDED_JOINTS: tuple[str, ...] = (
     "lumbar_flexion", "thoracic_flexion", "r_hip_flexion", "l_hip_flexion")
 
 
+@cache
 def joint_group(name: str) -> str:
-    """The posture-weight group of a joint (a key of ``dhm.control.posture``'s reach weights)."""
+    """The posture-weight group of a joint (a key of ``dhm.control.posture``'s reach weights).
+
+    Cached: a work cycle's plan asks it some 100,000 times for the body's 39 names.
+    """
     dof = name[2:] if name[:2] in ("r_", "l_") else name
     if dof.startswith(("shoulder", "elbow", "forearm", "wrist")):
         return "arm"

@@ -53,19 +53,34 @@ def support_polygon(skeleton: Skeleton, q: FloatArray,
     return _ccw_hull(np.asarray(pts))
 
 
+def polygon_edges(polygon_xy: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The start vertices and unit inward normals of a convex counter-clockwise polygon's edges.
+
+    For :func:`edges_signed_distance`, when one polygon is tested against many points.
+    """
+    a = polygon_xy
+    b = np.roll(polygon_xy, -1, axis=0)
+    edge = b - a
+    inward = np.stack([-edge[:, 1], edge[:, 0]], axis=1)  # left normal of a CCW edge
+    inward /= np.linalg.norm(inward, axis=1, keepdims=True)
+    return a, inward
+
+
+def edges_signed_distance(edges: tuple[FloatArray, FloatArray], point_xy: Sequence[float]
+                          ) -> float:
+    """:func:`polygon_signed_distance` from the polygon's :func:`polygon_edges`."""
+    a, inward = edges
+    p = np.asarray(point_xy, dtype=float)
+    return float(np.min(np.einsum("ij,ij->i", inward, p - a)))
+
+
 def polygon_signed_distance(polygon_xy: FloatArray, point_xy: Sequence[float]) -> float:
     """Distance [m] from ``point_xy`` to the edges of a convex counter-clockwise polygon.
 
     Positive inside, negative outside (then the largest edge violation, a lower bound on the
     true outside distance that is exact near an edge).
     """
-    p = np.asarray(point_xy, dtype=float)
-    a = polygon_xy
-    b = np.roll(polygon_xy, -1, axis=0)
-    edge = b - a
-    inward = np.stack([-edge[:, 1], edge[:, 0]], axis=1)  # left normal of a CCW edge
-    inward /= np.linalg.norm(inward, axis=1, keepdims=True)
-    return float(np.min(np.einsum("ij,ij->i", inward, p - a)))
+    return edges_signed_distance(polygon_edges(polygon_xy), point_xy)
 
 
 def loaded_com_polygon(polygon_xy: FloatArray, mass_kg: float, point_m: Sequence[float],
