@@ -259,19 +259,6 @@ def _reach_merit(body: _Body, hand: str, target: FloatArray, target_rotation: Fl
     return merit
 
 
-def _narrow_limits(body: _Body, joint_limits: Mapping[str, tuple[float, float]]) -> None:
-    """Give PlaCo the model's arm and upright-bounded limits, then narrow ``joint_limits``."""
-    body.reset_limits()
-    for j, (lo, hi) in joint_limits.items():
-        if j not in body.joint_names:
-            raise InputError(f"joint_limits: unknown joint {j!r}")
-        i = body.idx_q(j)
-        lo, hi = max(float(lo), float(body.lower[i])), min(float(hi), float(body.upper[i]))
-        if not lo <= hi:
-            raise InputError(f"joint_limits: empty range for {j!r}")
-        body.narrow(j, lo, hi)
-
-
 def _add_joint_targets(solver: placo.KinematicsSolver, body: _Body,
                        joint_targets: Mapping[str, tuple[float, float]]) -> None:
     """One soft joints task per (angle [rad], weight [1/rad^2]) target."""
@@ -440,15 +427,7 @@ def _reach_solver(body: _Body, q_start: FloatArray, feet: dict[str, pin.SE3],
     hand, target, target_rotation = goal.hand, goal.target, goal.rotation
     robot = body.robot
     robot.state.q = body.to_placo(q_start)
-    _narrow_limits(body, goal.joint_limits)
-    for j in UPRIGHT_BOUNDED_JOINTS:
-        # The model's limits (a cached body keeps the last narrowing), within the caller's.
-        lo, hi = body.lower[body.idx_q(j)], body.upper[body.idx_q(j)]
-        lo = max(float(lo), min(0.0, float(q_start[body.idx_q(j)])))
-        if j in goal.joint_limits:
-            lo = min(max(lo, float(goal.joint_limits[j][0])), float(goal.joint_limits[j][1]))
-            hi = min(float(hi), float(goal.joint_limits[j][1]))
-        robot.set_joint_limits(j, lo, float(hi))
+    body.set_reach_limits(goal.joint_limits, q_start)
     solver = placo.KinematicsSolver(robot)
     solver.enable_joint_limits(True)
     _add_support(solver, feet, regions)

@@ -8,7 +8,7 @@ while its URDF is unchanged; the Gauss-Newton and Levenberg-Marquardt iterations
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cache, lru_cache
 from pathlib import Path
@@ -19,7 +19,7 @@ import pinocchio as pin
 import placo
 
 from dhm.body.engines import load_pinocchio
-from dhm.errors import BodyModelError, SimulationError
+from dhm.errors import BodyModelError, InputError, SimulationError
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -143,6 +143,33 @@ class PostureBody:
         """Set PlaCo's limits of ``joint`` until the next :meth:`reset_limits` [rad]."""
         self._narrowed.add(joint)
         self.robot.set_joint_limits(joint, float(lower_rad), float(upper_rad))
+
+    def set_reach_limits(self, joint_limits: Mapping[str, tuple[float, float]],
+                         q_start: FloatArray) -> None:
+        """A reach's limits: the model's, narrowed to ``joint_limits`` [rad].
+
+        The :data:`UPRIGHT_BOUNDED_JOINTS` are bounded below at upright (at ``q_start`` where
+        it leans back), within those.
+
+        Raises:
+            InputError: An unknown joint or an empty range in ``joint_limits``.
+        """
+        self.reset_limits()
+        ranges: dict[str, tuple[float, float]] = {}
+        for j, (lo, hi) in joint_limits.items():
+            if j not in self.joint_names:
+                raise InputError(f"joint_limits: unknown joint {j!r}")
+            i = self.idx_q(j)
+            lo, hi = max(float(lo), float(self.lower[i])), min(float(hi), float(self.upper[i]))
+            if not lo <= hi:
+                raise InputError(f"joint_limits: empty range for {j!r}")
+            ranges[j] = (lo, hi)
+        for j in UPRIGHT_BOUNDED_JOINTS:
+            i = self.idx_q(j)
+            lo, hi = ranges.get(j, (float(self.lower[i]), float(self.upper[i])))
+            ranges[j] = (min(max(lo, min(0.0, float(q_start[i]))), hi), hi)
+        for j, (lo, hi) in ranges.items():
+            self.narrow(j, lo, hi)
 
     def to_placo(self, q: FloatArray) -> FloatArray:
         """A Pinocchio configuration in PlaCo's joint order."""

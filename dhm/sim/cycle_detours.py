@@ -126,11 +126,10 @@ class DetourContext:
         """With ``hold_body``, the joints kept at their ``start`` angles [rad]; else none."""
         if not self.hold_body:
             return {}
+        other_arms = set().union(*(self.skeleton.arm_joint_names(h[0]) for h in self.hold_hands))
         held = {}
         for name in self.model.names[2:]:
-            group = joint_group(name)
-            if group in ("spine_flexion", "spine_twist", "neck") or (
-                    group == "arm" and name[0] != self.hand[0]):
+            if name in other_arms or joint_group(name) in ("spine_flexion", "spine_twist", "neck"):
                 angle = float(start.q[self.model.joints[self.model.getJointId(name)].idx_q])
                 held[name] = (angle - HELD_JOINT_HALF_WIDTH_RAD,
                               angle + HELD_JOINT_HALF_WIDTH_RAD)
