@@ -452,7 +452,8 @@ def test_a_joint_held_by_one_solve_is_free_again_in_the_next(kin, skeletons, urd
     fresh = reach_posture(urdf, sk, target, start=standing[key])
     held = {j: (k.joint(standing[key].q, j) - 1e-4, k.joint(standing[key].q, j) + 1e-4)
             for j in ("lumbar_flexion", "thoracic_flexion", "r_hip_flexion",
-                      "l_hip_flexion")}
+                      "l_hip_flexion", "lumbar_rotation", "thoracic_rotation",
+                      "lumbar_lateral_bending", "thoracic_lateral_bending")}
     pinned = reach_posture(urdf, sk, target, start=standing[key], joint_limits=held)
     for j, (lo, hi) in held.items():
         assert lo - 1e-9 <= k.joint(pinned.q, j) <= hi + 1e-9, j
